@@ -1,0 +1,5 @@
+import sys
+
+from uav_attitude_est.cli import main
+
+sys.exit(main())
