@@ -1,0 +1,10 @@
+"""uav_attitude_est: roll, pitch and gyro bias of a UAV from its IMU (ROS 2 Jazzy package).
+
+The batch API: `estimate(t, gyro, accel, mode='batista', **params)`; per sample:
+`make_filter(mode, **params).update(t, gyro, accel)`. See the README.
+"""
+
+from uav_attitude_est.core.api import AttitudeFilter, Estimate, estimate, make_filter
+from uav_attitude_est.core.params import MODES, make_params
+
+__all__ = ["MODES", "AttitudeFilter", "Estimate", "estimate", "make_filter", "make_params"]
