@@ -1,0 +1,69 @@
+"""`simulate`: synthetic bags of the seed's experiments (A-E, sections 2 and 3) with ground truth."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from uav_attitude_est.sim.bags import write_simulation
+from uav_attitude_est.sim.experiments import EXPERIMENTS, experiment
+from uav_attitude_est.sim.simulate import simulate
+
+
+def configure(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "experiments",
+        nargs="*",
+        default=["A", "B", "C", "D", "E"],
+        metavar="EXPERIMENT",
+        help=f"experiments to simulate (default A B C D E); known: {', '.join(EXPERIMENTS)}",
+    )
+    parser.add_argument("--out", type=Path, default=Path("bags"), help="folder for the bags (default bags/)")
+    parser.add_argument("--rate", type=float, default=100.0, help="IMU rate, Hz (default 100)")
+    parser.add_argument(
+        "--frame",
+        choices=("flu", "frd", "both"),
+        default="flu",
+        help="IMU axes: flu (REP-103), frd (the seed's drone), or both (default flu)",
+    )
+    parser.add_argument("--seed", type=int, default=0, help="seed of the noise generator (default 0)")
+    parser.add_argument("--no-compress", action="store_true", help="write plain mcap (default: zstd chunks)")
+    parser.add_argument("--force", action="store_true", help="replace bags that exist")
+
+
+def bag_name(name: str, frame: str) -> str:
+    return f"sim_{name}_{frame}"
+
+
+def run(args: argparse.Namespace) -> int:
+    try:
+        records = [experiment(name) for name in args.experiments]
+    except ValueError as exc:
+        print(f"simulate: {exc}", file=sys.stderr)
+        return 2
+    frames = ("flu", "frd") if args.frame == "both" else (args.frame,)
+    args.out.mkdir(parents=True, exist_ok=True)
+    for record in records:
+        for frame in frames:
+            path = args.out / bag_name(record.name, frame)
+            if path.exists():
+                if not args.force:
+                    print(f"simulate: {path} exists (use --force to replace it)", file=sys.stderr)
+                    return 1
+                _remove_bag(path)
+            sim = simulate(record, rate=args.rate, frame=frame, seed=args.seed)
+            write_simulation(sim, path, compress=not args.no_compress)
+            print(
+                f"{path}: experiment {record.name} ({record.description}), {frame}, "
+                f"{len(sim.t)} samples at {args.rate:g} Hz"
+            )
+    return 0
+
+
+def _remove_bag(path: Path) -> None:
+    """Remove a bag directory written by this tool (only its own kinds of files)."""
+    for child in path.iterdir():
+        if child.suffix in (".mcap", ".db3", ".yaml", ".md", ".txt") or child.name == "LICENSE":
+            child.unlink()
+    path.rmdir()
