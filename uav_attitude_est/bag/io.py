@@ -21,6 +21,8 @@ import numpy as np
 from rosbags.rosbag2 import Reader, ReaderError, StoragePlugin, Writer, WriterError
 from rosbags.typesys import Stores, get_typestore
 
+from uav_attitude_est.bag.stamps import seconds_to_nanoseconds, seconds_to_stamp, stamp_to_seconds
+
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 
 IMU = "sensor_msgs/msg/Imu"
@@ -51,17 +53,6 @@ class RawMessage:
     msgtype: str
     timestamp: int
     data: bytes
-
-
-def stamp_to_seconds(sec: int, nanosec: int) -> float:
-    """Seconds of a `builtin_interfaces/Time` (the one conversion every reader and node uses)."""
-    return sec + nanosec * 1e-9
-
-
-def seconds_to_stamp(t: float) -> tuple[int, int]:
-    """(sec, nanosec) of a time in seconds, rounded to the nearest nanosecond."""
-    ns = int(round(t * 1e9))
-    return ns // 1_000_000_000, ns % 1_000_000_000
 
 
 def _open(path: str | Path) -> Reader:
@@ -306,12 +297,12 @@ def write_bag(
     """
     rows: list[tuple[int, str, str, Any, Any, int]] = []  # (stamp ns, kind, topic, t, values, index)
     for topic, series in (imu or {}).items():
-        rows.extend((_ns(s), "imu", topic, series, None, i) for i, s in enumerate(series.t))
+        rows.extend((seconds_to_nanoseconds(s), "imu", topic, series, None, i) for i, s in enumerate(series.t))
     for kind, series_by_topic, width in (("q", quaternions, 4), ("v", vectors, 3)):
         for topic, (t, values) in (series_by_topic or {}).items():
             t = np.asarray(t, dtype=float).reshape(-1)
             values = _rows(f"{topic} values", values, len(t), width)
-            rows.extend((_ns(s), kind, topic, t, values, i) for i, s in enumerate(t))
+            rows.extend((seconds_to_nanoseconds(s), kind, topic, t, values, i) for i, s in enumerate(t))
     rows.sort(key=lambda row: row[0])  # stable: equal stamps keep topic order
     with BagWriter(path, storage) as writer:
         for topic in imu or {}:
@@ -325,8 +316,3 @@ def write_bag(
             else:
                 writer.write_vectors(topic, t[one], values[one])
     return Path(path)
-
-
-def _ns(t: float) -> int:
-    sec, nanosec = seconds_to_stamp(float(t))
-    return sec * 1_000_000_000 + nanosec

@@ -1,0 +1,69 @@
+"""kf_estimator: roll/pitch Kalman filter node (scalar, augmented or Batista), a thin adapter of KfHandler.
+
+Subscribes `imu/data_raw` (sensor_msgs/Imu); publishes `attitude_est`, `gyro_bias`, `imu/data`
+and `roll_pitch` (kf_handler.OUTPUT_TOPICS). Parameters: kf_handler.SPECS. Noise parameters and
+the mode change at run time (a mode change starts a new filter); QoS parameters are read once.
+
+    ros2 run uav_attitude_est kf_estimator --ros-args -p mode:=batista
+"""
+
+from __future__ import annotations
+
+import sys
+
+from rclpy.node import Node
+from sensor_msgs.msg import Imu
+
+from uav_attitude_est.nodes.kf_handler import INPUT_TOPIC, OUTPUT_TOPICS, SPECS, KfConfig, KfHandler, kf_config
+from uav_attitude_est.nodes.ros_params import ParameterGuard, StartupError, declare
+from uav_attitude_est.nodes.runtime import input_qos, run_node
+
+NAME = "kf_estimator"
+OUTPUT_QOS_DEPTH = 10
+
+
+class KfEstimator(Node):
+    """Feeds every Imu message to KfHandler and publishes what it returns."""
+
+    def __init__(self) -> None:
+        super().__init__(NAME)
+        values = declare(self, SPECS)
+        try:
+            config = kf_config(values)
+        except ValueError as exc:
+            raise StartupError(str(exc)) from None
+        self.handler = KfHandler(config)
+        self._guard = ParameterGuard(self, values, kf_config, self._reconfigure)
+        self._outputs = {
+            topic: self.create_publisher(msg_type, topic, OUTPUT_QOS_DEPTH) for topic, msg_type in OUTPUT_TOPICS.items()
+        }
+        self.create_subscription(Imu, INPUT_TOPIC, self._on_imu, input_qos(config.reliability, config.qos_depth))
+        self.get_logger().info(f"mode {config.mode!r}: {config.params[config.mode]}")
+
+    def _reconfigure(self, config: KfConfig) -> None:
+        if self.handler.reconfigure(config):
+            self.get_logger().info(f"mode changed to {config.mode!r}: new filter, {config.params[config.mode]}")
+        else:
+            self.get_logger().info(f"parameters of {config.mode!r} now {config.params[config.mode]}")
+
+    def _on_imu(self, msg: Imu) -> None:
+        refused = self.handler.refused
+        outputs = self.handler.handle(msg)
+        if self.handler.refused != refused:
+            self.get_logger().warning(
+                f"{self.handler.refused} IMU sample(s) refused so far; last: {self.handler.last_error}",
+                throttle_duration_sec=5.0,
+            )
+        if outputs is None:
+            return
+        for topic, message in outputs.by_topic().items():
+            self._outputs[topic].publish(message)
+
+
+def main(args: list[str] | None = None) -> int:
+    """`ros2 run uav_attitude_est kf_estimator [--ros-args ...]`."""
+    return run_node(KfEstimator, NAME, args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,163 @@
+"""kf_estimator's message handling, without a node: an Imu message in, its output messages out.
+
+Both the live node (`kf_estimator`) and the offline replay (`uav_attitude_est replay`) call
+`KfHandler.handle` with the same deserialized messages, so they publish the same numbers, bit for
+bit. The filter itself is the core's (`uav_attitude_est.core.api`); this module only converts
+messages and parameters.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from geometry_msgs.msg import Quaternion, QuaternionStamped, Vector3, Vector3Stamped
+from sensor_msgs.msg import Imu
+
+from uav_attitude_est.bag.stamps import stamp_to_seconds
+from uav_attitude_est.core.api import AttitudeFilter, make_filter
+from uav_attitude_est.core.params import CommonParams
+from uav_attitude_est.nodes.specs import ParamSpec, check_all, filter_params, filter_specs, mode_spec
+
+INPUT_TOPIC = "imu/data_raw"
+# Output topic (relative name) -> message type, in the order they are published.
+OUTPUT_TOPICS: dict[str, type] = {
+    "attitude_est": QuaternionStamped,
+    "gyro_bias": Vector3Stamped,
+    "imu/data": Imu,
+    "roll_pitch": Vector3Stamped,
+}
+
+DEFAULT_YAW_VARIANCE = 1.0e6  # rad^2: yaw is not observed (no magnetometer); "unknown" to consumers
+
+NODE_SPECS: list[ParamSpec] = [
+    mode_spec("batista"),
+    ParamSpec(
+        "frame_id",
+        "world",
+        "frame_id of attitude_est: the gravity-aligned (z up) frame the quaternion rotates IMU vectors into; "
+        "gyro_bias, imu/data and roll_pitch keep the input's frame_id (IMU axes)",
+    ),
+    ParamSpec(
+        "yaw_variance",
+        DEFAULT_YAW_VARIANCE,
+        "orientation_covariance[8] (about z) of imu/data: yaw is not observed, its published value is 0",
+        unit="rad^2",
+        minimum=0.0,
+        exclusive_minimum=True,
+    ),
+    ParamSpec(
+        "reliability",
+        "best_effort",
+        "QoS reliability of the imu/data_raw subscription (sensor-data QoS by default)",
+        choices=("best_effort", "reliable"),
+        read_only=True,
+    ),
+    ParamSpec("qos_depth", 5, "QoS history depth of the imu/data_raw subscription", minimum=1, read_only=True),
+]
+
+SPECS: list[ParamSpec] = NODE_SPECS + filter_specs()
+
+
+@dataclass(frozen=True)
+class KfConfig:
+    """Everything kf_estimator is configured with, checked."""
+
+    mode: str
+    params: dict[str, CommonParams]  # the record of every mode; `params[mode]` runs
+    frame_id: str
+    yaw_variance: float
+    reliability: str
+    qos_depth: int
+
+
+def kf_config(values: Mapping[str, Any]) -> KfConfig:
+    """Checked configuration from ROS parameter values (defaults for those missing); ValueError otherwise."""
+    checked = check_all(SPECS, values)
+    return KfConfig(
+        mode=checked["mode"],
+        params=filter_params(checked),
+        frame_id=checked["frame_id"],
+        yaw_variance=checked["yaw_variance"],
+        reliability=checked["reliability"],
+        qos_depth=checked["qos_depth"],
+    )
+
+
+@dataclass(frozen=True)
+class KfOutputs:
+    """The messages published for one input sample, by topic (relative names, OUTPUT_TOPICS)."""
+
+    attitude_est: QuaternionStamped
+    gyro_bias: Vector3Stamped
+    imu_data: Imu
+    roll_pitch: Vector3Stamped
+
+    def by_topic(self) -> dict[str, Any]:
+        return {
+            "attitude_est": self.attitude_est,
+            "gyro_bias": self.gyro_bias,
+            "imu/data": self.imu_data,
+            "roll_pitch": self.roll_pitch,
+        }
+
+
+def _vector3(x: float, y: float, z: float) -> Vector3:
+    return Vector3(x=float(x), y=float(y), z=float(z))
+
+
+class KfHandler:
+    """Feeds Imu messages to the core filter and builds the output messages."""
+
+    def __init__(self, config: KfConfig) -> None:
+        self.config = config
+        self.filter: AttitudeFilter = make_filter(config.mode, config.params[config.mode])
+        self.refused = 0  # samples the filter refused (non-finite, stamp not increasing)
+        self.last_error = ""
+
+    def reconfigure(self, config: KfConfig) -> bool:
+        """Apply a new configuration; True when the mode changed (a new filter, state restarted)."""
+        mode_changed = config.mode != self.config.mode
+        if mode_changed:
+            self.filter = make_filter(config.mode, config.params[config.mode])
+        elif config.params[config.mode] != self.config.params[self.config.mode]:
+            self.filter.set_params(config.params[config.mode])
+        self.config = config
+        return mode_changed
+
+    def handle(self, msg: Imu) -> KfOutputs | None:
+        """Outputs for one Imu message; None if the sample was refused (counted) or the filter is not ready."""
+        w, a = msg.angular_velocity, msg.linear_acceleration
+        t = stamp_to_seconds(msg.header.stamp.sec, msg.header.stamp.nanosec)
+        try:
+            self.filter.update(t, (w.x, w.y, w.z), (a.x, a.y, a.z))
+        except ValueError as exc:
+            self.refused += 1
+            self.last_error = str(exc)
+            return None
+        f = self.filter
+        if not f.initialized:
+            return None
+        q = f.quaternion
+        quaternion = Quaternion(x=float(q[0]), y=float(q[1]), z=float(q[2]), w=float(q[3]))
+        attitude = QuaternionStamped(quaternion=quaternion)
+        attitude.header.stamp = msg.header.stamp
+        attitude.header.frame_id = self.config.frame_id
+        bias = Vector3Stamped(header=msg.header, vector=_vector3(*f.gyro_bias))
+        roll_pitch = Vector3Stamped(header=msg.header, vector=_vector3(f.roll, f.pitch, 0.0))
+        return KfOutputs(attitude, bias, self._imu_with_orientation(msg, quaternion), roll_pitch)
+
+    def _imu_with_orientation(self, msg: Imu, quaternion: Quaternion) -> Imu:
+        """The input with orientation and its covariance (roll/pitch block, large yaw variance) filled."""
+        p = self.filter.tilt_covariance
+        covariance = [p[0, 0], p[0, 1], 0.0, p[1, 0], p[1, 1], 0.0, 0.0, 0.0, self.config.yaw_variance]
+        return Imu(
+            header=msg.header,
+            orientation=quaternion,
+            orientation_covariance=[float(c) for c in covariance],
+            angular_velocity=msg.angular_velocity,
+            angular_velocity_covariance=msg.angular_velocity_covariance,
+            linear_acceleration=msg.linear_acceleration,
+            linear_acceleration_covariance=msg.linear_acceleration_covariance,
+        )

@@ -1,0 +1,108 @@
+"""rclpy glue for ParamSpecs: declare with descriptors, and guard run-time changes.
+
+A node declares its specs, builds its configuration from the values with a checking function
+(the same one the offline replay uses), and gets run-time changes through `ParameterGuard`:
+a set that the checking function refuses is rejected (the old values stay, the reason names the
+parameter); an accepted set is applied after rclpy has stored it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from typing import Any, Generic, TypeVar
+
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    ParameterType,
+    SetParametersResult,
+)
+from rclpy.exceptions import ParameterException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+from uav_attitude_est.nodes.specs import ParamSpec
+
+_TYPES = {
+    "string": ParameterType.PARAMETER_STRING,
+    "double": ParameterType.PARAMETER_DOUBLE,
+    "integer": ParameterType.PARAMETER_INTEGER,
+    "bool": ParameterType.PARAMETER_BOOL,
+    "double_array": ParameterType.PARAMETER_DOUBLE_ARRAY,
+}
+
+Config = TypeVar("Config")
+
+
+class StartupError(Exception):
+    """A node cannot start with the parameters it was given; the message says which and why."""
+
+
+def descriptor(spec: ParamSpec) -> ParameterDescriptor:
+    """ParameterDescriptor with description, unit, range (scalars) and allowed values."""
+    d = ParameterDescriptor(
+        name=spec.name,
+        type=_TYPES[spec.kind],
+        description=spec.full_description,
+        additional_constraints=spec.allowed(),
+        read_only=spec.read_only,
+    )
+    if spec.kind == "double" and (spec.minimum is not None or spec.maximum is not None):
+        low = spec.minimum if spec.minimum is not None else float("-inf")
+        high = spec.maximum if spec.maximum is not None else float("inf")
+        d.floating_point_range = [FloatingPointRange(from_value=float(low), to_value=float(high), step=0.0)]
+    if spec.kind == "integer" and spec.minimum is not None:
+        high = int(spec.maximum) if spec.maximum is not None else 2**62
+        d.integer_range = [IntegerRange(from_value=int(spec.minimum), to_value=high, step=1)]
+    return d
+
+
+def declare(node: Node, specs: Iterable[ParamSpec]) -> dict[str, Any]:
+    """Declare every spec (overrides from the command line or params file apply); their values by name."""
+    values = {}
+    for spec in specs:
+        try:
+            parameter = node.declare_parameter(spec.name, spec.default, descriptor(spec))
+        except ParameterException as exc:
+            reason = str(exc).removesuffix(f": {spec.name}")
+            allowed = spec.allowed() or f"a {spec.kind.replace('_', ' ')}"
+            unit = f" [{spec.unit}]" if spec.unit else ""
+            raise StartupError(f"parameter '{spec.name}': {reason}; allowed: {allowed}{unit}") from None
+        values[spec.name] = parameter.value
+    return values
+
+
+class ParameterGuard(Generic[Config]):
+    """Checks every parameter set with `build(values) -> config`; applies accepted ones with `apply`."""
+
+    def __init__(
+        self,
+        node: Node,
+        values: dict[str, Any],
+        build: Callable[[dict[str, Any]], Config],
+        apply: Callable[[Config], None],
+    ) -> None:
+        self._node = node
+        self._values = dict(values)
+        self._build = build
+        self._apply = apply
+        self._pending: Config | None = None
+        node.add_on_set_parameters_callback(self._check)
+        node.add_post_set_parameters_callback(self._commit)
+
+    def _check(self, parameters: list[Parameter]) -> SetParametersResult:
+        candidate = dict(self._values)
+        candidate.update({p.name: p.value for p in parameters if p.name in self._values})
+        try:
+            self._pending = self._build(candidate)
+        except ValueError as exc:
+            self._node.get_logger().warning(f"parameter change refused: {exc}")
+            return SetParametersResult(successful=False, reason=str(exc))
+        return SetParametersResult(successful=True)
+
+    def _commit(self, parameters: list[Parameter]) -> None:
+        self._values.update({p.name: p.value for p in parameters if p.name in self._values})
+        config, self._pending = self._pending, None
+        if config is not None:
+            self._apply(config)
