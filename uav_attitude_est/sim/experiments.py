@@ -18,6 +18,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import NDArray
 
+from uav_attitude_est.core.inclinometer import accel_bias_from_window
 from uav_attitude_est.core.params import STANDARD_GRAVITY
 
 Vector3 = tuple[float, float, float]
@@ -46,8 +47,7 @@ class SensorModel:
 
     def accel_bias(self, gravity: float = STANDARD_GRAVITY) -> NDArray[np.float64]:
         """Accelerometer bias (m/s^2): mean when level and still, less the ideal reading of the frame."""
-        up = 1.0 if self.frame == "flu" else -1.0
-        return np.asarray(self.accel_mean) - np.array([0.0, 0.0, up * gravity])
+        return accel_bias_from_window(self.accel_mean, self.frame, gravity)
 
     def in_frame(self, frame: str) -> SensorModel:
         """The same errors expressed in the axes of `frame`."""

@@ -1,0 +1,75 @@
+"""Run the core's filters (batch API) over a bag's IMU samples, for `evaluate --run` and `report`.
+
+Besides the three modes, `inclinometer` is the accelerometer alone (seed eqs. 1-2, after the
+configured accelerometer bias), as a baseline.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import yaml
+from numpy.typing import NDArray
+
+from uav_attitude_est import estimate
+from uav_attitude_est.bag.io import ImuSeries
+from uav_attitude_est.core.inclinometer import roll_pitch_from_accel
+from uav_attitude_est.core.params import COMMON_FIELDS, MODES
+from uav_attitude_est.core.rotations import tilt_quaternion
+
+RUNNABLE = (*MODES, "inclinometer")
+
+
+@dataclass(frozen=True)
+class ModeRun:
+    """Estimates of one mode: `t` (N,), `quaternion` (N, 4) xyzw, `roll`, `pitch` (N,) rad,
+    `gyro_bias` (N, 3) rad/s (NaN where not estimated)."""
+
+    name: str
+    t: NDArray[np.float64]
+    quaternion: NDArray[np.float64]
+    roll: NDArray[np.float64]
+    pitch: NDArray[np.float64]
+    gyro_bias: NDArray[np.float64]
+
+
+def parse_param(text: str) -> tuple[str, Any]:
+    """`name=value` with a YAML value (`accel_bias=[0.1, 0, 0]`, `measurement_noise=[1e-3,1e-3]`)."""
+    if "=" not in text:
+        raise ValueError(f"parameter {text!r}: expected name=value")
+    name, value = text.split("=", 1)
+    parsed = yaml.safe_load(value)
+    return name.strip(), [float(v) for v in parsed] if isinstance(parsed, list) else parsed
+
+
+def params_for(mode: str, params: dict[str, Any]) -> dict[str, Any]:
+    """The parameters that apply to `mode`: common ones, and `<mode>.<name>` or bare names it knows."""
+    from uav_attitude_est.core.params import params_class
+
+    known = {f for f in params_class(mode).__dataclass_fields__}
+    out: dict[str, Any] = {}
+    for key, value in params.items():
+        prefix, _, name = key.rpartition(".")
+        if prefix and prefix != mode:
+            continue
+        if (name if prefix else key) in known:
+            out[name if prefix else key] = value
+    return out
+
+
+def run_mode(imu: ImuSeries, mode: str, params: dict[str, Any] | None = None) -> ModeRun:
+    """Estimates of `mode` (or the inclinometer) over the whole series."""
+    params = params or {}
+    if mode == "inclinometer":
+        common = {k: v for k, v in params.items() if k in COMMON_FIELDS}
+        frame = common.get("imu_frame", "flu")
+        bias = np.asarray(common.get("accel_bias", (0.0, 0.0, 0.0)), dtype=float)
+        roll, pitch = roll_pitch_from_accel(imu.accel - bias, frame)
+        q = tilt_quaternion(roll, pitch, frame)
+        return ModeRun(mode, imu.t, q, roll, pitch, np.full((len(imu.t), 3), np.nan))
+    if mode not in MODES:
+        raise ValueError(f"mode {mode!r}: must be one of {', '.join(RUNNABLE)}")
+    est = estimate(imu.t, imu.gyro, imu.accel, mode=mode, **params_for(mode, params))
+    return ModeRun(mode, est.t, est.quaternion, est.roll, est.pitch, est.gyro_bias)

@@ -1,0 +1,117 @@
+"""`evaluate`: roll, pitch and inclination errors of estimate topics against the reference orientation."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from uav_attitude_est.bag.io import QUATERNION_STAMPED, BagError, read_imu, read_quaternions, topic_types
+from uav_attitude_est.evaluation import DEFAULT_TOLERANCE, attitude_errors, format_table, pair_by_stamp
+from uav_attitude_est.groundtruth import IMU_TOPIC, REFERENCE_TOPIC, intervals_to_mask, read_description
+from uav_attitude_est.runs import RUNNABLE, parse_param, run_mode
+
+
+def configure(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "bag", type=Path, help="bag with estimate topics and/or IMU, and (or see --reference-bag) the reference"
+    )
+    parser.add_argument(
+        "--estimate-topics",
+        nargs="+",
+        metavar="TOPIC",
+        help="QuaternionStamped topics to score (default: every one but the reference)",
+    )
+    parser.add_argument("--reference-topic", default=REFERENCE_TOPIC, help=f"default {REFERENCE_TOPIC}")
+    parser.add_argument("--reference-bag", type=Path, help="read the reference (and its description) from this bag")
+    parser.add_argument(
+        "--run",
+        nargs="+",
+        choices=RUNNABLE,
+        default=[],
+        metavar="MODE",
+        help=f"also run these filters over the bag's IMU ({', '.join(RUNNABLE)}) and score them",
+    )
+    parser.add_argument("--imu-topic", default=IMU_TOPIC, help=f"IMU topic for --run (default {IMU_TOPIC})")
+    parser.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="filter parameter for --run (repeatable; YAML values); imu_frame defaults to the bag's",
+    )
+    parser.add_argument("--warmup", type=float, default=0.0, metavar="S", help="skip the first S seconds")
+    parser.add_argument(
+        "--remove-offset",
+        action="store_true",
+        help="remove the constant tilt offset between estimate and reference (seed 2.1.6)",
+    )
+    parser.add_argument(
+        "--tolerance",
+        type=float,
+        default=DEFAULT_TOLERANCE,
+        help=f"max stamp difference to pair samples, s (default {DEFAULT_TOLERANCE:g}; nearest stamp)",
+    )
+    parser.add_argument("--json", action="store_true", help="print JSON instead of the table")
+
+
+def run(args: argparse.Namespace) -> int:
+    ref_bag = args.reference_bag or args.bag
+    try:
+        description = read_description(ref_bag)
+        imu_frame = description.get("imu_frame", "flu")
+        t_ref, q_ref = read_quaternions(ref_bag, args.reference_topic)
+        mask = intervals_to_mask(t_ref, description.get("movement_intervals"))
+        types = topic_types(args.bag)
+        topics = args.estimate_topics
+        if topics is None:
+            topics = [t for t, m in sorted(types.items()) if m == QUATERNION_STAMPED and t != args.reference_topic]
+        estimates = {topic: read_quaternions(args.bag, topic) for topic in topics}
+        if args.run:
+            params = dict(parse_param(p) for p in args.param)
+            params.setdefault("imu_frame", imu_frame)
+            imu = read_imu(args.bag, args.imu_topic)
+            for mode in args.run:
+                result = run_mode(imu, mode, params)
+                estimates[f"run:{mode}"] = (result.t, result.quaternion)
+    except (BagError, ValueError) as exc:
+        print(f"evaluate: {exc}", file=sys.stderr)
+        return 1
+    if not estimates:
+        print(
+            f"evaluate: {args.bag}: no estimate topics (QuaternionStamped other than {args.reference_topic}); "
+            "use --run MODE to run the filters over its IMU",
+            file=sys.stderr,
+        )
+        return 1
+    rows = []
+    for name, (t_est, q_est) in estimates.items():
+        pairs = pair_by_stamp(t_est, q_est, t_ref, q_ref, args.tolerance, mask)
+        if len(pairs.t) == 0:
+            print(
+                f"evaluate: {name}: no sample within {args.tolerance:g} s of a scored reference stamp", file=sys.stderr
+            )
+            return 1
+        rows.append(attitude_errors(name, pairs, imu_frame, args.warmup, args.remove_offset))
+    if args.json:
+        print(
+            json.dumps(
+                {
+                    "bag": str(args.bag),
+                    "reference_topic": args.reference_topic,
+                    "imu_frame": imu_frame,
+                    "warmup_s": args.warmup,
+                    "offset_removed": args.remove_offset,
+                    "results": [r.as_dict() for r in rows],
+                },
+                indent=2,
+            )
+        )
+    else:
+        print(
+            f"{args.bag}: reference {args.reference_topic}, imu_frame {imu_frame}, warm-up {args.warmup:g} s"
+            + (", constant tilt offset removed" if args.remove_offset else "")
+        )
+        print(format_table(rows))
+    return 0
