@@ -114,7 +114,9 @@ def read(x, cov, p, out_roll_pitch, out_quaternion, out_bias, out_cov):
         jacobian[0, 1], jacobian[0, 2] = gz / h2, -gy / h2
         jacobian[1, 0], jacobian[1, 1], jacobian[1, 2] = -h / n2, gx * gy / (h * n2), gx * gz / (h * n2)
     tilt_cov = jacobian @ np.ascontiguousarray(cov[0:3, 0:3]) @ jacobian.T
-    km.write_outputs(roll, pitch, x[3:6], tilt_cov, p[km.P_FRD] != 0.0, out_roll_pitch, out_quaternion, out_bias, out_cov)
+    tilt_cov = 0.5 * (tilt_cov + tilt_cov.T)  # exactly symmetric, as a covariance message must be
+    frd = p[km.P_FRD] != 0.0
+    km.write_outputs(roll, pitch, x[3:6], tilt_cov, frd, out_roll_pitch, out_quaternion, out_bias, out_cov)
 
 
 @njit

@@ -158,7 +158,9 @@ class BatistaParams(CommonParams):
     accel_noise: float = _positive(
         "m^2/s^3", "Theta = this * I3: intensity of the accelerometer noise, linear accelerations included", 1e-1
     )
-    initial_gravity_variance: float = _positive("m^2/s^4", "P(0)[0:3,0:3]: variance of the first accelerometer sample", 1.0)
+    initial_gravity_variance: float = _positive(
+        "m^2/s^4", "P(0)[0:3,0:3]: variance of the first accelerometer sample", 1.0
+    )
     initial_bias_variance: float = _positive("rad^2/s^2", "P(0)[3:6,3:6]: variance of the initial gyro bias", 1e-4)
 
 

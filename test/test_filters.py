@@ -1,0 +1,197 @@
+"""The three filters: the seed's simulations, rate independence, one code path, numerical health."""
+
+import numpy as np
+import pytest
+from rotating_body import GRAVITY, rotating_body
+
+from uav_attitude_est import MODES, estimate, make_filter
+from uav_attitude_est.core import design
+from uav_attitude_est.core.inclinometer import roll_pitch_from_accel
+from uav_attitude_est.core.rotations import inclination_error, tilt_quaternion
+
+GYRO_BIAS = (0.02, -0.03, 0.01)  # rad/s, about 1-2 deg/s
+
+
+def _rms(x):
+    return float(np.sqrt(np.mean(np.square(x))))
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_same_motion_at_100_200_1000_hz_gives_the_same_estimates(mode):
+    # Noise-free sensors with a gyro bias, turning about all axes at up to 1.3 rad/s; compared on
+    # the 100 Hz stamps. Applying each gyro sample to the whole interval before it (the wrong
+    # half) shows up as 0.17 deg here (measured, batista); the trapezoidal, exactly rotated
+    # discretization gives 0.003 deg.
+    by_rate = {}
+    for rate in (100, 200, 1000):
+        rec = rotating_body(rate, 20.0, GYRO_BIAS, speed=3.0)
+        by_rate[rate] = estimate(rec.t, rec.gyro, rec.accel, mode=mode).quaternion[:: rate // 100]
+    after_5_s = np.arange(len(by_rate[100])) >= 500
+    for rate in (200, 1000):
+        difference = inclination_error(by_rate[rate][after_5_s], by_rate[100][after_5_s])
+        assert np.degrees(_rms(difference)) < 0.05, rate
+
+
+def test_batista_on_the_seeds_simulation():
+    # Section 3: bias [2, -3, 1] deg/s, P(0) = 10 I6, Theta = 0.01 I3, Sigma = diag(0.05 I3, 0.01 I3),
+    # accelerometer noise variance 0.01 m^2/s^4, gyro noise variance 0.01 pi/180 rad^2/s^2, at 200 Hz.
+    bias = np.radians([2.0, -3.0, 1.0])
+    rng = np.random.default_rng(3)
+    rec = rotating_body(200, 40.0, bias, amplitude=0.5)  # tilts about x and y make every bias observable
+    accel = rec.accel + rng.normal(0.0, np.sqrt(0.01), rec.accel.shape)
+    gyro = rec.gyro + rng.normal(0.0, np.sqrt(0.01 * np.pi / 180), rec.gyro.shape)
+    est = estimate(
+        rec.t,
+        gyro,
+        accel,
+        mode="batista",
+        gravity_process_noise=0.05,
+        bias_process_noise=0.01,
+        accel_noise=0.01,
+        initial_gravity_variance=10.0,
+        initial_bias_variance=10.0,
+    )
+    converged = rec.t >= 5.0
+    raw = tilt_quaternion(*roll_pitch_from_accel(accel))
+    filter_error = _rms(inclination_error(est.quaternion[converged], rec.quaternion[converged]))
+    inclinometer_error = _rms(inclination_error(raw[converged], rec.quaternion[converged]))
+    assert filter_error < 0.3 * inclinometer_error  # measured: 0.11 deg against 0.82 deg
+    window = (rec.t >= 20.0) & (rec.t <= 30.0)
+    # The seed's bias noise is large: the estimate wanders by about 0.15 deg/s RMS; its 10 s mean
+    # is within 0.07 deg/s of the truth over seeds 0-5 (measured), 0.2 deg/s is the issue's bound.
+    np.testing.assert_array_less(np.abs(np.degrees(est.gyro_bias[window].mean(axis=0) - bias)), 0.2)
+
+
+@pytest.mark.parametrize("shape", ["sine", "square"])
+def test_augmented_on_the_seeds_linear_simulations(shape):
+    # Sections 2.1.1 and 2.1.4 (Figs. 11-12): one axis, gyro and angle noise variance 0.2, Q = I, R = 1.
+    rate = 100
+    t = np.arange(0.0, 40.0, 1 / rate)
+    rate_input = 0.5 * np.sin(t) if shape == "sine" else 0.5 * np.sign(np.sin(2 * np.pi * t / 8))
+    roll = 0.3 + np.concatenate([[0.0], np.cumsum(0.5 * (rate_input[1:] + rate_input[:-1]) / rate)])
+    rng = np.random.default_rng(5)
+    measured = roll + rng.normal(0.0, np.sqrt(0.2), len(t))
+    accel = GRAVITY * np.stack([np.zeros_like(t), np.sin(measured), np.cos(measured)], axis=-1)  # gives `measured`
+    bias = 0.3
+    gyro = np.stack([rate_input + bias + rng.normal(0.0, np.sqrt(0.2), len(t)), 0 * t, 0 * t], axis=-1)
+    est = estimate(
+        t,
+        gyro,
+        accel,
+        mode="augmented",
+        angle_process_noise=(1, 1),
+        bias_process_noise=(1, 1),
+        measurement_noise=(1, 1),
+        initial_angle_variance=1.0,
+        initial_bias_variance=1.0,
+    )
+    late = t >= 20.0
+    angle_error = np.angle(np.exp(1j * (est.roll - roll)))
+    assert _rms(angle_error[late]) < 0.25 * _rms((measured - roll)[late])  # measured: 0.055 against 0.455 rad
+    assert abs(est.gyro_bias[late, 0].mean() - bias) < 0.02  # from 0.3 rad/s off; measured 0.002
+    assert _rms(est.gyro_bias[late, 0] - bias) < 0.1  # measured 0.027
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_per_sample_and_batch_agree(mode):
+    rec = rotating_body(200, 5.0, GYRO_BIAS)
+    rng = np.random.default_rng(0)
+    t = rec.t + rng.uniform(-1e-3, 1e-3, rec.t.shape)  # jittered stamps, per-sample dt
+    gyro, accel = rec.gyro + rng.normal(0, 0.01, rec.gyro.shape), rec.accel + rng.normal(0, 0.1, rec.accel.shape)
+    batch = estimate(t, gyro, accel, mode=mode)
+    f = make_filter(mode)
+    for k in range(len(t)):
+        f.update(t[k], gyro[k], accel[k])
+        assert abs(f.roll - batch.roll[k]) <= 1e-12 and abs(f.pitch - batch.pitch[k]) <= 1e-12
+    np.testing.assert_allclose(f.quaternion, batch.quaternion[-1], atol=1e-12, rtol=0)
+    np.testing.assert_allclose(f.tilt_covariance, batch.tilt_covariance[-1], atol=1e-12, rtol=0)
+    np.testing.assert_array_equal(np.isnan(f.gyro_bias), np.isnan(batch.gyro_bias[-1]))
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_covariance_stays_symmetric_positive_definite_over_a_million_steps(mode):
+    rng = np.random.default_rng(11)
+    f = make_filter(mode)
+    chunk = 100_000
+    for start in range(0, 1_000_000, chunk):
+        t = (start + np.arange(chunk)) * 1e-3 + rng.uniform(0, 2e-4, chunk)
+        gyro = rng.normal(0, 0.5, (chunk, 3))
+        accel = np.array([0.0, 0.0, GRAVITY]) + rng.normal(0, 2.0, (chunk, 3))
+        out = [np.empty((chunk, 2)), np.empty((chunk, 4)), np.empty((chunk, 3)), np.empty((chunk, 2, 2))]
+        index, _ = f._module.run_batch(f.x, f.cov, f.memo, f._p, t, gyro, accel, *out)
+        assert index == -1
+        tilt = out[3]
+        np.testing.assert_array_equal(tilt, np.swapaxes(tilt, 1, 2))
+        assert np.all(np.linalg.eigvalsh(tilt) > 0)
+        full = f.cov if f.cov.ndim == 3 else f.cov[None]
+        np.testing.assert_allclose(full, np.swapaxes(full, 1, 2), rtol=0, atol=1e-15)
+        assert np.all(np.linalg.eigvalsh(full) > 0)
+
+
+@pytest.mark.parametrize("rate", [100.0, 1000.0])
+def test_scalar_and_augmented_settle_on_the_care_gains(rate):
+    # The sampled filter with intensities Q, R has K/dt -> L of eqs. (4)-(5) as dt -> 0.
+    dt = 1.0 / rate
+    t = np.arange(20_000) * dt
+    level = np.tile([0.0, 0.0, GRAVITY], (len(t), 1))
+    still = np.zeros((len(t), 3))
+    f = make_filter("scalar", angle_process_noise=(0.01, 0.1), measurement_noise=(0.1, 0.01))
+    for k in range(len(t)):
+        f.update(t[k], still[k], level[k])
+    p_minus = f.cov[0, 0] + 0.01 * dt
+    gain_per_second = p_minus / (p_minus + 0.1 / dt) / dt
+    assert gain_per_second == pytest.approx(design.scalar_gain(0.01, 0.1), rel=design.scalar_gain(0.01, 0.1) * dt)
+    g = make_filter("augmented", angle_process_noise=(1, 1), bias_process_noise=(1, 1), measurement_noise=(1, 1))
+    for k in range(len(t)):
+        g.update(t[k], still[k], level[k])
+    c = g.cov[0]
+    p00 = c[0, 0] - 2 * dt * c[0, 1] + dt * dt * c[1, 1] + dt + dt**3 / 3
+    p01 = c[0, 1] - dt * c[1, 1] - dt * dt / 2
+    gains = np.array([p00, p01]) / (p00 + 1.0 / dt) / dt
+    np.testing.assert_allclose(gains, design.augmented_gain(1, 1, 1), rtol=3 * dt)
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_frd_imu_gives_the_same_attitude_in_its_own_convention(mode):
+    rec = rotating_body(100, 10.0, GYRO_BIAS)
+    to_frd = np.array([1.0, -1.0, -1.0])  # FRD axes: FLU turned 180 deg about x
+    flu = estimate(rec.t, rec.gyro, rec.accel, mode=mode)
+    frd = estimate(rec.t, rec.gyro * to_frd, rec.accel * to_frd, mode=mode, imu_frame="frd")
+    np.testing.assert_allclose(frd.roll, flu.roll, atol=1e-12)
+    np.testing.assert_allclose(frd.pitch, -flu.pitch, atol=1e-12)  # FRD pitch: nose up positive
+    np.testing.assert_allclose(frd.quaternion, tilt_quaternion(flu.roll, -flu.pitch, "frd"), atol=1e-12)
+    np.testing.assert_allclose(frd.gyro_bias, flu.gyro_bias * to_frd, atol=1e-12)
+    # and the FRD accelerometer, level, reads -g on z (the seed's drone) while roll/pitch are zero
+    level = estimate([0.0, 0.01], np.zeros((2, 3)), [[0, 0, -GRAVITY]] * 2, mode=mode, imu_frame="frd")
+    assert level.roll[-1] == pytest.approx(0, abs=1e-12) and level.pitch[-1] == pytest.approx(0, abs=1e-12)
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_bad_samples_are_refused_and_change_nothing(mode):
+    f = make_filter(mode)
+    f.update(0.0, [0, 0, 0], [0, 0, GRAVITY])
+    f.update(0.01, [0.1, 0, 0], [0, 0.5, GRAVITY])
+    before = (f.x.copy(), f.cov.copy(), f.memo.copy())
+    for t, gyro, accel in [
+        (0.02, [np.nan, 0, 0], [0, 0, 9.8]),
+        (0.02, [0, 0, 0], [0, np.inf, 9.8]),
+        (0.01, [0, 0, 0], [0, 0, 9.8]),
+        (0.005, [0, 0, 0], [0, 0, 9.8]),
+    ]:
+        with pytest.raises(ValueError, match="refused"):
+            f.update(t, gyro, accel)
+    for after, saved in zip((f.x, f.cov, f.memo), before, strict=True):
+        np.testing.assert_array_equal(after, saved)
+    with pytest.raises(ValueError, match="sample 1 "):
+        estimate([0.0, 0.0], np.zeros((2, 3)), np.ones((2, 3)), mode=mode)
+
+
+def test_parameters_are_checked_with_their_names():
+    with pytest.raises(ValueError, match="parameter 'mode' = 'foo'"):
+        make_filter("foo")
+    with pytest.raises(ValueError, match="parameter 'accel_noise' = -1.0: must be > 0"):
+        make_filter("batista", accel_noise=-1.0)
+    with pytest.raises(ValueError, match="parameter 'imu_frame'"):
+        make_filter("scalar", imu_frame="ned")
+    with pytest.raises(ValueError, match="unknown parameter"):
+        make_filter("scalar", accel_noise=1.0)

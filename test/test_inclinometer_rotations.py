@@ -1,0 +1,89 @@
+"""Inclinometer (eqs. 1-2), frames (REP-103 FLU, the seed's FRD) and the inclination error."""
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from uav_attitude_est.core.inclinometer import accel_bias_from_window, level_gravity_reading, roll_pitch_from_accel
+from uav_attitude_est.core.rotations import (
+    FLU_FROM_FRD,
+    inclination_error,
+    quaternion_multiply,
+    roll_pitch_from_quaternion,
+    rotate_to_imu,
+    tilt_quaternion,
+)
+
+G = 9.80665
+rng = np.random.default_rng(7)
+ROLL = rng.uniform(-np.pi, np.pi, 500)
+PITCH = rng.uniform(-np.pi / 2 + 1e-3, np.pi / 2 - 1e-3, 500)
+
+
+def test_flu_inclinometer_over_the_full_range():
+    # At rest an FLU accelerometer reads R^T [0, 0, g] (REP-145: +g on z when level).
+    q = Rotation.from_euler("ZYX", np.stack([rng.uniform(-3, 3, 500), PITCH, ROLL], -1))
+    roll, pitch = roll_pitch_from_accel(q.inv().apply([0, 0, G]))
+    np.testing.assert_allclose(roll, ROLL, atol=1e-9)
+    np.testing.assert_allclose(pitch, PITCH, atol=1e-9)
+
+
+def test_frd_inclinometer_is_the_seeds_eq_1():
+    # Eq. (1): a = -g [-sin(pitch), cos(pitch) sin(roll), cos(pitch) cos(roll)] in FRD.
+    accel = -G * np.stack([-np.sin(PITCH), np.cos(PITCH) * np.sin(ROLL), np.cos(PITCH) * np.cos(ROLL)], -1)
+    roll, pitch = roll_pitch_from_accel(accel, "frd")
+    np.testing.assert_allclose(roll, ROLL, atol=1e-9)
+    np.testing.assert_allclose(pitch, PITCH, atol=1e-9)
+    # and it agrees with eq. (2) where arctan is defined
+    near_hover = np.abs(ROLL) < 1.0
+    np.testing.assert_allclose(pitch[near_hover], np.arcsin(accel[near_hover, 0] / G), atol=1e-9)
+    np.testing.assert_allclose(roll[near_hover], np.arctan(accel[near_hover, 1] / accel[near_hover, 2]), atol=1e-9)
+
+
+def test_inclinometer_never_divides_by_zero():
+    roll, pitch = roll_pitch_from_accel(np.zeros((2, 3)))
+    assert np.all(roll == 0) and np.all(pitch == 0)
+    _, pitch_up = roll_pitch_from_accel([-G, 0.0, 0.0])  # nose straight down in FLU: pitch +90 deg
+    assert pitch_up == pytest.approx(np.pi / 2)
+
+
+@pytest.mark.parametrize("frame", ["flu", "frd"])
+def test_tilt_quaternion_round_trip_and_accelerometer(frame):
+    q = tilt_quaternion(ROLL, PITCH, frame)
+    roll, pitch = roll_pitch_from_quaternion(q, frame)
+    np.testing.assert_allclose(roll, ROLL, atol=1e-9)
+    np.testing.assert_allclose(pitch, PITCH, atol=1e-9)
+    # what the accelerometer of that IMU reads at rest gives the same angles
+    np.testing.assert_allclose(roll_pitch_from_accel(rotate_to_imu(q, [0, 0, G]), frame)[1], PITCH, atol=1e-9)
+
+
+def test_frd_quaternion_is_flu_turned_about_x():
+    q_flu = tilt_quaternion(ROLL, PITCH, "flu")
+    q_frd = tilt_quaternion(ROLL, -PITCH, "frd")  # same body: FRD pitch is minus FLU pitch
+    np.testing.assert_allclose(q_frd, quaternion_multiply(q_flu, FLU_FROM_FRD), atol=1e-12)
+    level = tilt_quaternion(0.0, 0.0, "frd")
+    np.testing.assert_allclose(rotate_to_imu(level, [0, 0, G]), [0, 0, -G], atol=1e-12)  # FRD reads -g on z
+
+
+def test_flu_quaternion_matches_scipy_zyx():
+    expected = Rotation.from_euler("ZYX", np.stack([np.zeros(500), PITCH, ROLL], -1)).as_quat()
+    np.testing.assert_allclose(tilt_quaternion(ROLL, PITCH), expected, atol=1e-12)
+
+
+def test_inclination_error_ignores_heading():
+    tilt = Rotation.from_euler("x", 0.1)
+    for heading in (0.0, 1.0, -2.5):
+        q_ref = (Rotation.from_euler("z", heading) * Rotation.from_euler("y", 0.3)).as_quat()
+        q_est = (Rotation.from_euler("z", heading + 0.7) * tilt * Rotation.from_euler("y", 0.3)).as_quat()
+        # a pure heading difference costs nothing; the tilt error is its angle
+        assert inclination_error(q_est, q_ref) == pytest.approx(0.1, abs=1e-9)
+        assert inclination_error(Rotation.from_euler("z", 0.7).as_quat(), [0, 0, 0, 1]) == pytest.approx(0, abs=1e-7)
+
+
+@pytest.mark.parametrize("frame", ["flu", "frd"])
+def test_bias_calibration_keeps_gravity(frame):
+    # Section 1.4 with Experiment C's mean (FRD, m/s^2), converted for FLU.
+    mean_c = np.array([-0.0108, -0.1491, -9.6202]) * ([1, 1, 1] if frame == "frd" else [1, -1, -1])
+    bias = accel_bias_from_window(mean_c, frame, G)
+    np.testing.assert_allclose(mean_c - bias, level_gravity_reading(frame, G))
+    assert np.linalg.norm(mean_c - bias) == pytest.approx(G)
