@@ -10,11 +10,12 @@ the mode change at run time (a mode change starts a new filter); QoS parameters 
 from __future__ import annotations
 
 import sys
+from typing import Any
 
 from rclpy.node import Node
 from sensor_msgs.msg import Imu
 
-from uav_attitude_est.nodes.kf_handler import INPUT_TOPIC, OUTPUT_TOPICS, SPECS, KfConfig, KfHandler, kf_config
+from uav_attitude_est.nodes.kf_handler import INPUT_TOPIC, OUTPUT_TOPICS, SPECS, KfConfig, KfHandler, kf_config, warm_up
 from uav_attitude_est.nodes.ros_params import ParameterGuard, StartupError, declare
 from uav_attitude_est.nodes.runtime import input_qos, run_node
 
@@ -25,20 +26,21 @@ OUTPUT_QOS_DEPTH = 10
 class KfEstimator(Node):
     """Feeds every Imu message to KfHandler and publishes what it returns."""
 
-    def __init__(self) -> None:
-        super().__init__(NAME)
+    def __init__(self, **node_options: Any) -> None:
+        super().__init__(NAME, **node_options)
         values = declare(self, SPECS)
         try:
             config = kf_config(values)
         except ValueError as exc:
             raise StartupError(str(exc)) from None
+        warm_up(config.mode, config.params[config.mode])
         self.handler = KfHandler(config)
         self._guard = ParameterGuard(self, values, kf_config, self._reconfigure)
         self._outputs = {
             topic: self.create_publisher(msg_type, topic, OUTPUT_QOS_DEPTH) for topic, msg_type in OUTPUT_TOPICS.items()
         }
         self.create_subscription(Imu, INPUT_TOPIC, self._on_imu, input_qos(config.reliability, config.qos_depth))
-        self.get_logger().info(f"mode {config.mode!r}: {config.params[config.mode]}")
+        self.get_logger().info(f"ready, mode {config.mode!r}: {config.params[config.mode]}")
 
     def _reconfigure(self, config: KfConfig) -> None:
         if self.handler.reconfigure(config):

@@ -18,7 +18,15 @@ from sensor_msgs.msg import Imu
 from uav_attitude_est.bag.stamps import stamp_to_seconds
 from uav_attitude_est.core.api import AttitudeFilter, make_filter
 from uav_attitude_est.core.params import CommonParams
-from uav_attitude_est.nodes.specs import ParamSpec, check_all, filter_params, filter_specs, mode_spec
+from uav_attitude_est.nodes.specs import (
+    ParamSpec,
+    check_all,
+    filter_params,
+    filter_specs,
+    frame_id_spec,
+    mode_spec,
+    reliability_specs,
+)
 
 INPUT_TOPIC = "imu/data_raw"
 # Output topic (relative name) -> message type, in the order they are published.
@@ -33,12 +41,7 @@ DEFAULT_YAW_VARIANCE = 1.0e6  # rad^2: yaw is not observed (no magnetometer); "u
 
 NODE_SPECS: list[ParamSpec] = [
     mode_spec("batista"),
-    ParamSpec(
-        "frame_id",
-        "world",
-        "frame_id of attitude_est: the gravity-aligned (z up) frame the quaternion rotates IMU vectors into; "
-        "gyro_bias, imu/data and roll_pitch keep the input's frame_id (IMU axes)",
-    ),
+    frame_id_spec("attitude_est"),
     ParamSpec(
         "yaw_variance",
         DEFAULT_YAW_VARIANCE,
@@ -47,14 +50,7 @@ NODE_SPECS: list[ParamSpec] = [
         minimum=0.0,
         exclusive_minimum=True,
     ),
-    ParamSpec(
-        "reliability",
-        "best_effort",
-        "QoS reliability of the imu/data_raw subscription (sensor-data QoS by default)",
-        choices=("best_effort", "reliable"),
-        read_only=True,
-    ),
-    ParamSpec("qos_depth", 5, "QoS history depth of the imu/data_raw subscription", minimum=1, read_only=True),
+    *reliability_specs(),
 ]
 
 SPECS: list[ParamSpec] = NODE_SPECS + filter_specs()
@@ -103,6 +99,15 @@ class KfOutputs:
         }
 
 
+def warm_up(mode: str, params: CommonParams) -> None:
+    """Run the mode's compiled step once on a throwaway filter.
+
+    The core's steps are compiled on first use (seconds, once per machine and core version); a
+    node warms up before subscribing so that its first real sample is not held up.
+    """
+    make_filter(mode, params).update(0.0, (0.0, 0.0, 0.0), (0.0, 0.0, params.gravity))
+
+
 def _vector3(x: float, y: float, z: float) -> Vector3:
     return Vector3(x=float(x), y=float(y), z=float(z))
 
@@ -120,6 +125,7 @@ class KfHandler:
         """Apply a new configuration; True when the mode changed (a new filter, state restarted)."""
         mode_changed = config.mode != self.config.mode
         if mode_changed:
+            warm_up(config.mode, config.params[config.mode])
             self.filter = make_filter(config.mode, config.params[config.mode])
         elif config.params[config.mode] != self.config.params[self.config.mode]:
             self.filter.set_params(config.params[config.mode])

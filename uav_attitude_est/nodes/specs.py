@@ -178,6 +178,30 @@ def mode_spec(default: str = "batista") -> ParamSpec:
     return ParamSpec("mode", default, "filter: " + ", ".join(MODES), choices=MODES)
 
 
+def frame_id_spec(topic: str) -> ParamSpec:
+    """The `frame_id` parameter: header frame of an orientation topic (the world frame it rotates into)."""
+    return ParamSpec(
+        "frame_id",
+        "world",
+        f"frame_id of {topic}: the gravity-aligned (z up) frame the quaternion rotates IMU vectors into; "
+        "the other outputs keep the input's frame_id (IMU axes)",
+    )
+
+
+def reliability_specs() -> list[ParamSpec]:
+    """QoS of the imu/data_raw subscription: reliability and history depth, read at start-up."""
+    return [
+        ParamSpec(
+            "reliability",
+            "best_effort",
+            "QoS reliability of the imu/data_raw subscription (sensor-data QoS by default)",
+            choices=("best_effort", "reliable"),
+            read_only=True,
+        ),
+        ParamSpec("qos_depth", 5, "QoS history depth of the imu/data_raw subscription", minimum=1, read_only=True),
+    ]
+
+
 def _flatten(tree: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
     flat: dict[str, Any] = {}
     for key, value in tree.items():

@@ -1,0 +1,104 @@
+"""`uav_attitude_est record OUT_BAG TOPIC...`: record topics, serialized as received, into a bag.
+
+Topics are subscribed as soon as they appear in the ROS graph (their type is taken from there).
+Every message is handed to the bag writer in its callback, stamped with the node clock's receive
+time (sim time under `--use-sim-time`); on SIGINT/SIGTERM or after `--duration` the writer is
+closed, so nothing received is lost.
+"""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+import time
+from collections.abc import Callable
+
+import rclpy
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
+
+from uav_attitude_est.bag.io import STORAGES, BagError, BagWriter
+from uav_attitude_est.bag.ros_types import message_class
+
+NODE_NAME = "uav_attitude_est_record"
+
+
+def configure(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("out_bag", help="bag directory to create (must not exist)")
+    parser.add_argument("topics", nargs="+", help="absolute topic names to record")
+    parser.add_argument("--duration", type=float, help="stop after this many seconds (wall clock)")
+    parser.add_argument("--reliability", choices=("reliable", "best_effort"), default="reliable")
+    parser.add_argument("--depth", type=int, default=1000, help="subscription QoS history depth")
+    parser.add_argument("--storage", choices=sorted(STORAGES), default="mcap")
+    parser.add_argument("--use-sim-time", action="store_true", help="stamp receive times from /clock")
+
+
+class Recorder(Node):
+    """Subscribes (raw) to each wanted topic once its type is known; writes every message it receives."""
+
+    def __init__(self, writer: BagWriter, topics: list[str], qos: QoSProfile, use_sim_time: bool) -> None:
+        super().__init__(NODE_NAME, parameter_overrides=[Parameter("use_sim_time", value=use_sim_time)])
+        self.writer = writer
+        self.qos = qos
+        self.pending = list(topics)
+        self.counts: dict[str, int] = {}
+        self.create_timer(0.1, self.subscribe_new)
+        self.subscribe_new()
+
+    def subscribe_new(self) -> None:
+        """Subscribe to the wanted topics that have appeared in the graph."""
+        if not self.pending:
+            return
+        graph = dict(self.get_topic_names_and_types())
+        for topic in [t for t in self.pending if t in graph]:
+            msgtype = graph[topic][0]
+            self.create_subscription(
+                message_class(msgtype), topic, self._writer_for(topic, msgtype), self.qos, raw=True
+            )
+            self.writer.add_topic(topic, msgtype)
+            self.counts[topic] = 0
+            self.pending.remove(topic)
+            print(f"record: recording {topic} ({msgtype})", flush=True)
+
+    def _writer_for(self, topic: str, msgtype: str) -> Callable[[bytes], None]:
+        def write(data: bytes) -> None:
+            self.writer.write_raw(topic, msgtype, self.get_clock().now().nanoseconds, data)
+            self.counts[topic] += 1
+
+        return write
+
+
+def run(args: argparse.Namespace) -> int:
+    stop = []
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda signum, frame: stop.append(signum))
+    qos = QoSProfile(
+        depth=args.depth,
+        reliability=ReliabilityPolicy.RELIABLE if args.reliability == "reliable" else ReliabilityPolicy.BEST_EFFORT,
+    )
+    try:
+        writer = BagWriter(args.out_bag, args.storage)
+    except BagError as exc:
+        print(f"record: {exc}", file=sys.stderr)
+        return 2
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        recorder = Recorder(writer, args.topics, qos, args.use_sim_time)
+        deadline = None if args.duration is None else time.monotonic() + args.duration
+        while not stop and (deadline is None or time.monotonic() < deadline):
+            rclpy.spin_once(recorder, timeout_sec=0.05)
+        recorder.destroy_node()
+    except ValueError as exc:
+        print(f"record: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        writer.close()
+        rclpy.try_shutdown()
+    summary = ", ".join(f"{t}: {n}" for t, n in recorder.counts.items()) or "no topic appeared"
+    print(f"record: wrote {args.out_bag} ({summary})", flush=True)
+    if recorder.pending:
+        print(f"record: never appeared: {', '.join(recorder.pending)}", file=sys.stderr)
+    return 0

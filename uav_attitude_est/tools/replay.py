@@ -1,0 +1,73 @@
+"""`uav_attitude_est replay IN_BAG OUT_BAG`: kf_estimator offline over a bag.
+
+Every message of the input bag is copied to the output bag; each Imu message of the IMU topic
+goes through the same `KfHandler` as the live node (deserialized and serialized by rclpy), and
+the node's outputs are written under its topic names, with the input's stamps. Parameters: the
+node's, from `--params-file` (entries `/**` and `kf_estimator`), `--mode` overriding.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from rclpy.serialization import deserialize_message, serialize_message
+from sensor_msgs.msg import Imu
+
+from uav_attitude_est.bag.io import STORAGES, BagError, BagWriter, iter_raw, topic_types
+from uav_attitude_est.bag.ros_types import type_name
+from uav_attitude_est.core.params import MODES
+from uav_attitude_est.nodes.kf_handler import OUTPUT_TOPICS, KfHandler, kf_config
+from uav_attitude_est.nodes.specs import load_params_file
+
+NODE_NAME = "kf_estimator"
+
+
+def configure(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("in_bag", help="input bag (rosbag2 directory, .mcap or .db3)")
+    parser.add_argument("out_bag", help="output bag directory (must not exist)")
+    parser.add_argument("--mode", choices=MODES, help="filter (default: the params file's, else batista)")
+    parser.add_argument("--imu-topic", default="/imu/data_raw", help="sensor_msgs/Imu input topic")
+    parser.add_argument("--params-file", help="ROS params file, as for `--ros-args --params-file`")
+    parser.add_argument("--storage", choices=sorted(STORAGES), default="mcap", help="output storage")
+
+
+def output_topic(name: str) -> str:
+    """Absolute topic name of a node output (node in the root namespace)."""
+    return "/" + name
+
+
+def run(args: argparse.Namespace) -> int:
+    try:
+        values = load_params_file(args.params_file, NODE_NAME) if args.params_file else {}
+        if args.mode:
+            values["mode"] = args.mode
+        handler = KfHandler(kf_config(values))
+        types = topic_types(args.in_bag)
+        if args.imu_topic not in types:
+            raise BagError(f"bag {args.in_bag!r}: no topic {args.imu_topic!r}; the bag has: {', '.join(sorted(types))}")
+        clash = sorted(set(types) & {output_topic(t) for t in OUTPUT_TOPICS})
+        if clash:
+            raise BagError(f"bag {args.in_bag!r} already has output topic(s) {clash}: replay a bag of raw data")
+        counts = {topic: 0 for topic in OUTPUT_TOPICS}
+        with BagWriter(args.out_bag, args.storage) as writer:
+            for topic, msg_type in OUTPUT_TOPICS.items():
+                writer.add_topic(output_topic(topic), type_name(msg_type))
+            for raw in iter_raw(args.in_bag):
+                writer.write_raw(raw.topic, raw.msgtype, raw.timestamp, raw.data)
+                if raw.topic != args.imu_topic:
+                    continue
+                outputs = handler.handle(deserialize_message(raw.data, Imu))
+                if outputs is None:
+                    continue
+                for topic, message in outputs.by_topic().items():
+                    data = serialize_message(message)
+                    writer.write_raw(output_topic(topic), type_name(OUTPUT_TOPICS[topic]), raw.timestamp, data)
+                    counts[topic] += 1
+    except (ValueError, BagError) as exc:
+        print(f"replay: {exc}", file=sys.stderr)
+        return 2
+    print(f"replay: mode {handler.config.mode!r}, {counts['attitude_est']} estimates written to {args.out_bag}")
+    if handler.refused:
+        print(f"replay: {handler.refused} IMU sample(s) refused; last: {handler.last_error}", file=sys.stderr)
+    return 0
