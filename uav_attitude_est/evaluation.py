@@ -22,7 +22,9 @@ from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
 from uav_attitude_est.core.rotations import (
+    FLU_FROM_FRD,
     inclination_error,
+    quaternion_conjugate,
     quaternion_multiply,
     roll_pitch_from_quaternion,
     rotate_to_imu,
@@ -53,7 +55,7 @@ class AttitudeErrors:
     inclination_rmse: float
     inclination_max: float
     inclination_mean: float
-    offset_roll: float | None = None  # the removed constant tilt offset (roll, pitch of C), if any
+    offset_roll: float | None = None  # the removed constant tilt offset (roll, pitch of O), if any
     offset_pitch: float | None = None
     offset_angle: float | None = None  # its whole rotation angle
 
@@ -91,19 +93,20 @@ def pair_by_stamp(
 
 
 def tilt_offset(q_est: NDArray[np.float64], q_ref: NDArray[np.float64], prior: float = 1e-6) -> NDArray[np.float64]:
-    """The constant IMU-frame rotation C (scalar-last quaternion) with `u_est ~ C u_ref` (module docstring)."""
+    """The constant IMU-frame rotation O (scalar-last quaternion) with `q_est ~ q_ref * O` (module docstring)."""
     u_est = rotate_to_imu(q_est, [0.0, 0.0, 1.0])
     u_ref = rotate_to_imu(q_ref, [0.0, 0.0, 1.0])
-    # Wahba: maximise sum u_est . (C u_ref) = trace(C^T B), B = sum u_est u_ref^T (+ prior * I: pairs e_i -> e_i)
+    # Wahba: C = O^T maximises sum u_est . (C u_ref) = trace(C^T B), B = sum u_est u_ref^T
+    # (+ prior * I: pairs e_i -> e_i, so that what the data leave free stays at identity)
     b = u_est.T @ u_ref + prior * len(u_est) * np.eye(3)
     u, _, vt = np.linalg.svd(b)
     d = np.diag([1.0, 1.0, np.sign(np.linalg.det(u @ vt))])
-    return Rotation.from_matrix(u @ d @ vt).as_quat()
+    return Rotation.from_matrix((u @ d @ vt).T).as_quat()
 
 
 def remove_offset(q_est: NDArray[np.float64], offset: NDArray[np.float64]) -> NDArray[np.float64]:
-    """The estimate with the constant tilt offset C removed: `q_est * C` (so `u_est' = C^T u_est`)."""
-    return quaternion_multiply(q_est, offset)
+    """The estimate with the constant tilt offset O removed: `q_est * conj(O)`."""
+    return quaternion_multiply(q_est, quaternion_conjugate(offset))
 
 
 def _wrap(angle: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -127,13 +130,15 @@ def attitude_errors(
     q_est, q_ref = pairs.q_est[keep], pairs.q_ref[keep]
     extra: dict[str, float] = {}
     if offset and len(q_est):
-        c = tilt_offset(q_est, q_ref)
-        q_est = remove_offset(q_est, c)
-        c_roll, c_pitch = roll_pitch_from_quaternion(c, imu_frame)
+        o = tilt_offset(q_est, q_ref)
+        q_est = remove_offset(q_est, o)
+        # roll and pitch of O as an attitude of the IMU (for FRD the attitude form is q_flu_from_frd * O)
+        o_attitude = quaternion_multiply(FLU_FROM_FRD, o) if imu_frame == "frd" else o
+        o_roll, o_pitch = roll_pitch_from_quaternion(o_attitude, imu_frame)
         extra = {
-            "offset_roll": float(np.degrees(c_roll)),
-            "offset_pitch": float(np.degrees(c_pitch)),
-            "offset_angle": float(np.degrees(Rotation.from_quat(c).magnitude())),
+            "offset_roll": float(np.degrees(o_roll)),
+            "offset_pitch": float(np.degrees(o_pitch)),
+            "offset_angle": float(np.degrees(Rotation.from_quat(o).magnitude())),
         }
     roll_e, pitch_e = roll_pitch_from_quaternion(q_est, imu_frame)
     roll_r, pitch_r = roll_pitch_from_quaternion(q_ref, imu_frame)
