@@ -110,9 +110,11 @@ def _check(f: dataclasses.Field, value: Any) -> None:
             raise ValueError(f"{where}: must be {relation} {low:g} [{meta['unit']}]")
 
 
-# Default tuning: a gyro-to-inclinometer crossover near 0.3 rad/s (time constant about 3 s, the
-# accelerometer time constant VQF uses by default), which rejects the linear accelerations of
-# a moving vehicle yet removes gyro drift within seconds.
+# Default tuning. scalar/augmented: a gyro-to-inclinometer crossover of sqrt(Q/R) = 0.32 rad/s
+# (time constant about 3 s, as VQF's default accelerometer time constant). batista: crossover
+# sqrt(Sigma_g/Theta) = 0.1 rad/s, the best of a coarse grid (factors of 10) on the six BROAD
+# trials (benchmarks/broad_accuracy.py, BENCHMARKS.md): moving vehicles need the gyro to carry
+# the attitude through seconds of linear acceleration. The large P(0) still converges in seconds.
 
 
 @dataclass(frozen=True)
@@ -156,7 +158,7 @@ class BatistaParams(CommonParams):
         "rad^2/s^3", "Sigma[3:6,3:6] = this * I3: intensity of the gyro bias random walk", 1e-8
     )
     accel_noise: float = _positive(
-        "m^2/s^3", "Theta = this * I3: intensity of the accelerometer noise, linear accelerations included", 1e-1
+        "m^2/s^3", "Theta = this * I3: intensity of the accelerometer noise, linear accelerations included", 1.0
     )
     initial_gravity_variance: float = _positive(
         "m^2/s^4", "P(0)[0:3,0:3]: variance of the first accelerometer sample", 1.0
