@@ -195,3 +195,26 @@ def test_parameters_are_checked_with_their_names():
         make_filter("scalar", imu_frame="ned")
     with pytest.raises(ValueError, match="unknown parameter"):
         make_filter("scalar", accel_noise=1.0)
+
+
+@pytest.mark.parametrize("mode", MODES)
+@pytest.mark.parametrize("frame", ["flu", "frd"])
+def test_a_given_initial_state_replaces_the_first_accelerometer_sample(mode, frame):
+    rec = rotating_body(100, 10.0, GYRO_BIAS)
+    to_imu = np.array([1.0, -1.0, -1.0]) if frame == "frd" else np.ones(3)
+    gyro, accel = rec.gyro * to_imu, rec.accel * to_imu
+    bias = np.array(GYRO_BIAS) * to_imu
+    initial = {"roll": 0.5, "pitch": -0.2, "gyro_bias": bias}
+    batch = estimate(rec.t, gyro, accel, mode=mode, initial=initial, imu_frame=frame)
+    assert batch.roll[0] == pytest.approx(0.5) and batch.pitch[0] == pytest.approx(-0.2)
+    if mode != "scalar":
+        estimated = ~np.isnan(batch.gyro_bias[0])
+        np.testing.assert_allclose(batch.gyro_bias[0][estimated], bias[estimated], atol=1e-12)
+    f = make_filter(mode, imu_frame=frame)
+    f.initialize(rec.t[0], gyro[0], accel[0], **initial)
+    for k in range(1, len(rec.t)):
+        f.update(rec.t[k], gyro[k], accel[k])
+    np.testing.assert_allclose(f.quaternion, batch.quaternion[-1], atol=1e-12, rtol=0)
+    # started 0.5 rad off, the filter still converges to the truth
+    truth_roll = rec.roll[-1]
+    assert abs(batch.roll[-1] - truth_roll) < abs(0.5 - rec.roll[0])

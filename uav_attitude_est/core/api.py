@@ -65,6 +65,36 @@ class AttitudeFilter:
         status = self._module.step(self.x, self.cov, self.memo, self._p, float(t), gyro, accel)
         if status < 0:
             raise ValueError(f"IMU sample at t = {t!r} s refused: {_REFUSED[status]}")
+        self._read()
+
+    def initialize(
+        self,
+        t: float,
+        gyro: ArrayLike,
+        accel: ArrayLike,
+        roll: float | None = None,
+        pitch: float | None = None,
+        gyro_bias: ArrayLike | None = None,
+    ) -> None:
+        """Start (or restart) from this sample with a given initial state instead of the defaults.
+
+        Roll and pitch (rad, in the IMU's convention) replace the first inclinometer angles, and
+        gyro_bias (rad/s, IMU axes) the `gyro_bias` parameter as the initial bias estimate; what
+        is None keeps its default. The initial covariance is the parameters' P(0).
+        """
+        self.reset()
+        self.update(t, gyro, accel)
+        frd = self.params.imu_frame == "frd"
+        sign = np.array([1.0, -1.0, -1.0]) if frd else np.ones(3)
+        roll = self.roll if roll is None else float(roll)
+        pitch = self.pitch if pitch is None else float(pitch)
+        bias = np.asarray(self.params.gyro_bias if gyro_bias is None else gyro_bias, dtype=float)
+        flu_pitch = -pitch if frd else pitch
+        norm = float(np.linalg.norm(self.memo[kinematics.A_NOW]))
+        self._module.set_state(self.x, roll, flu_pitch, sign * bias, norm)
+        self._read()
+
+    def _read(self) -> None:
         self._module.read(
             self.x, self.cov, self._p, self._roll_pitch, self._quaternion, self._gyro_bias, self._tilt_covariance
         )
@@ -126,14 +156,23 @@ class Estimate:
     params: CommonParams
 
 
-def estimate(t: ArrayLike, gyro: ArrayLike, accel: ArrayLike, mode: str = "batista", **params: Any) -> Estimate:
+def estimate(
+    t: ArrayLike,
+    gyro: ArrayLike,
+    accel: ArrayLike,
+    mode: str = "batista",
+    initial: dict[str, Any] | None = None,
+    **params: Any,
+) -> Estimate:
     """Roll, pitch, tilt quaternion and gyro bias of a whole recording.
 
     t (N,) s, gyro (N, 3) rad/s, accel (N, 3) m/s^2 in the IMU's axes (`imu_frame`, FLU by
     default). `params` are the mode's parameters by name (`uav_attitude_est.core.params`);
     the defaults are the package's (the ROS node's). Gives the same numbers as feeding the
-    samples one by one to `make_filter(mode, **params).update`. Raises ValueError naming the
-    first sample that a filter refuses (non-finite value, stamp not increasing).
+    samples one by one to `make_filter(mode, **params).update`. `initial`: keyword arguments of
+    `AttitudeFilter.initialize` (`roll`, `pitch`, `gyro_bias`) for the first sample; by default
+    the state starts from the first accelerometer sample. Raises ValueError naming the first
+    sample that a filter refuses (non-finite value, stamp not increasing).
     """
     t = np.ascontiguousarray(t, dtype=float)
     gyro = np.ascontiguousarray(gyro, dtype=float)
@@ -144,9 +183,29 @@ def estimate(t: ArrayLike, gyro: ArrayLike, accel: ArrayLike, mode: str = "batis
     f = make_filter(mode, **params)
     roll_pitch, quaternion = np.empty((n, 2)), np.empty((n, 4))
     gyro_bias, tilt_covariance = np.empty((n, 3)), np.empty((n, 2, 2))
+    first = 0
+    if initial is not None and n > 0:
+        try:
+            f.initialize(t[0], gyro[0], accel[0], **initial)
+        except ValueError as error:
+            raise ValueError(f"sample 0: {error}") from None
+        roll_pitch[0], quaternion[0], gyro_bias[0] = f._roll_pitch, f._quaternion, f._gyro_bias
+        tilt_covariance[0] = f._tilt_covariance
+        first = 1
     index, status = f._module.run_batch(
-        f.x, f.cov, f.memo, f._p, t, gyro, accel, roll_pitch, quaternion, gyro_bias, tilt_covariance
+        f.x,
+        f.cov,
+        f.memo,
+        f._p,
+        t[first:],
+        gyro[first:],
+        accel[first:],
+        roll_pitch[first:],
+        quaternion[first:],
+        gyro_bias[first:],
+        tilt_covariance[first:],
     )
+    index += first if index >= 0 else 0
     if index >= 0:
         raise ValueError(f"sample {index} (t = {t[index]!r} s) refused: {_REFUSED[status]}")
     return Estimate(

@@ -38,6 +38,11 @@ def pack_params(params: AugmentedParams, head: np.ndarray) -> np.ndarray:
     )
 
 
+def set_state(x: np.ndarray, roll: float, pitch: float, gyro_bias: np.ndarray, accel_norm: float) -> None:
+    """Overwrite the state with a given FLU attitude and x/y gyro bias."""
+    x[0], x[1], x[2], x[3] = roll, pitch, gyro_bias[0], gyro_bias[1]
+
+
 @njit
 def step(x, cov, memo, p, t, gyro, accel):
     """One sample; `cov[axis]` is the 2x2 covariance of (angle, bias) of that axis."""

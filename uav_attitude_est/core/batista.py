@@ -42,6 +42,13 @@ def pack_params(params: BatistaParams, head: np.ndarray) -> np.ndarray:
     )
 
 
+def set_state(x: np.ndarray, roll: float, pitch: float, gyro_bias: np.ndarray, accel_norm: float) -> None:
+    """Overwrite the state with a given FLU attitude (x1 keeps the measured magnitude) and bias."""
+    km.flu_up_direction(roll, pitch, x[0:3])
+    x[0:3] *= accel_norm
+    x[3:6] = gyro_bias
+
+
 @njit
 def _skew(v):
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])

@@ -33,6 +33,11 @@ def pack_params(params: ScalarParams, head: np.ndarray) -> np.ndarray:
     return np.concatenate([head, params.angle_process_noise, params.measurement_noise, [params.initial_angle_variance]])
 
 
+def set_state(x: np.ndarray, roll: float, pitch: float, gyro_bias: np.ndarray, accel_norm: float) -> None:
+    """Overwrite the state with a given FLU attitude (the gyro bias stays the fixed parameter)."""
+    x[0], x[1] = roll, pitch
+
+
 @njit
 def step(x, cov, memo, p, t, gyro, accel):
     """One sample; returns a kinematics status code (negative: refused, state unchanged)."""
