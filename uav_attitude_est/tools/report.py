@@ -1,0 +1,89 @@
+"""`report BAG --out DIR`: the seed report's figures (PNG) and one HTML page from a bag."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from uav_attitude_est.bag.io import (
+    QUATERNION_STAMPED,
+    VECTOR3_STAMPED,
+    BagError,
+    read_imu,
+    read_quaternions,
+    read_vectors,
+    topic_types,
+)
+from uav_attitude_est.groundtruth import GYRO_BIAS_TOPIC, IMU_TOPIC, REFERENCE_TOPIC, read_description
+from uav_attitude_est.runs import parse_param
+
+
+def configure(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("bag", type=Path, help="bag with an IMU topic (and optionally the reference)")
+    parser.add_argument("--out", type=Path, required=True, help="folder for the PNG files and index.html")
+    parser.add_argument("--imu-topic", default=IMU_TOPIC, help=f"default {IMU_TOPIC}")
+    parser.add_argument("--reference-topic", default=REFERENCE_TOPIC, help=f"default {REFERENCE_TOPIC} (if present)")
+    parser.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="filter parameter (repeatable; YAML values); imu_frame defaults to the bag's",
+    )
+    parser.add_argument(
+        "--stats-window",
+        type=float,
+        nargs=2,
+        metavar=("START", "STOP"),
+        help="statistics window, s from the first sample (default: the bag's, if it has one)",
+    )
+    parser.add_argument(
+        "--calibrate",
+        action="store_true",
+        help="subtract the accelerometer mean over the statistics window, less gravity (seed 1.4)",
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    from uav_attitude_est.core.inclinometer import accel_bias_from_window
+    from uav_attitude_est.report import ReportInput, make_report, window_statistics
+
+    try:
+        info = read_description(args.bag)
+        imu = read_imu(args.bag, args.imu_topic)
+        types = topic_types(args.bag)
+        reference = None
+        if types.get(args.reference_topic) == QUATERNION_STAMPED:
+            reference = read_quaternions(args.bag, args.reference_topic)
+        true_bias = read_vectors(args.bag, GYRO_BIAS_TOPIC) if types.get(GYRO_BIAS_TOPIC) == VECTOR3_STAMPED else None
+        params = dict(parse_param(p) for p in args.param)
+    except (BagError, ValueError) as exc:
+        print(f"report: {exc}", file=sys.stderr)
+        return 1
+    frame = params.setdefault("imu_frame", info.get("imu_frame", "flu"))
+    window = None
+    if args.stats_window:
+        window = (imu.t[0] + args.stats_window[0], imu.t[0] + args.stats_window[1])
+    elif info.get("stats_window"):
+        window = tuple(info["stats_window"])
+    inp = ReportInput(
+        name=args.bag.name,
+        imu=imu,
+        params=params,
+        imu_frame=frame,
+        reference=reference,
+        true_gyro_bias=true_bias,
+        stats_window=window,
+        movement_intervals=info.get("movement_intervals"),
+        description=info,
+    )
+    if args.calibrate:
+        if window is None:
+            print("report: --calibrate needs a statistics window (--stats-window)", file=sys.stderr)
+            return 2
+        stats = window_statistics(inp)
+        params["accel_bias"] = [float(v) for v in accel_bias_from_window(stats.accel.mean, frame)]
+    figures = make_report(inp, args.out)
+    print(f"{args.out / 'index.html'}: {len(figures)} figures")
+    return 0
