@@ -123,46 +123,46 @@ def _reference_angles(inp: ReportInput) -> tuple[NDArray, NDArray, NDArray] | No
     return t, roll, pitch
 
 
-def _angle_figure(inp: ReportInput, runs: dict[str, ModeRun], out: Path, angle: str) -> Figure:
+def _plot_angles(
+    ax: plt.Axes, inp: ReportInput, incl: ModeRun, series: list[tuple[str, ModeRun, Any]], angle: str
+) -> bool:
+    """One angle over time: the inclinometer (grey), the given estimates, the reference (dashed) if any.
+    Y limits from the estimates and the reference. Returns whether a reference was drawn."""
     t0 = inp.imu.t[0]
-    fig, ax = plt.subplots(figsize=(9, 4.5))
-    incl = runs["inclinometer"]
     ax.plot(
         _rel(incl.t, t0),
         _degrees(getattr(incl, angle)),
         color=COLOURS["inclinometer"],
-        linewidth=0.6,
+        linewidth=0.5,
         label="inclinometer (eqs. 1-2)",
     )
-    for mode in MODES_PLOTTED:
-        r = runs[mode]
-        ax.plot(_rel(r.t, t0), _degrees(getattr(r, angle)), color=COLOURS[mode], linewidth=1.0, label=mode)
+    for label, r, colour in series:
+        ax.plot(_rel(r.t, t0), _degrees(getattr(r, angle)), color=colour, linewidth=1.0, label=label)
+    limits = [_degrees(getattr(r, angle)) for _, r, _ in series]
     ref = _reference_angles(inp)
     if ref is not None:
-        ax.plot(
-            _rel(ref[0], t0),
-            _degrees(ref[1] if angle == "roll" else ref[2]),
-            color="black",
-            linewidth=1.0,
-            linestyle="--",
-            label="reference",
-        )
-    ax.set_xlabel("time [s]")
+        ref_deg = _degrees(ref[1] if angle == "roll" else ref[2])
+        ax.plot(_rel(ref[0], t0), ref_deg, color="black", linewidth=1.0, linestyle="--", label="reference")
+        limits.append(ref_deg)
+    _limit_to(ax, limits)
     ax.set_ylabel(f"{angle} [deg]")
     ax.grid(alpha=0.3)
+    return ref is not None
+
+
+def _angle_figure(inp: ReportInput, runs: dict[str, ModeRun], out: Path, angle: str) -> Figure:
+    fig, ax = plt.subplots(figsize=(9, 4.5))
+    series = [(mode, runs[mode], COLOURS[mode]) for mode in MODES_PLOTTED]
+    has_ref = _plot_angles(ax, inp, runs["inclinometer"], series, angle)
+    ax.set_xlabel("time [s]")
     ax.legend(loc="best", fontsize=8)
     ax.set_title(f"{angle.capitalize()}: inclinometer, filters and reference, {inp.name}")
-    _limit_to(
-        ax,
-        [_degrees(getattr(runs[m], angle)) for m in MODES_PLOTTED]
-        + ([_degrees(ref[1] if angle == "roll" else ref[2])] if ref is not None else []),
-    )
     name = _save(fig, out, f"{angle}.png")
     sign = " (FRD: pitch positive nose up)" if inp.imu_frame == "frd" and angle == "pitch" else ""
     return Figure(
         name,
         f"{angle.capitalize()}{sign} from the inclinometer, the scalar, augmented and Batista "
-        "filters" + (" and the reference" if ref is not None else "") + " (seed Figs. 15-19, 22-25, 32).",
+        "filters" + (" and the reference" if has_ref else "") + " (seed Figs. 15-19, 22-25, 32).",
     )
 
 
@@ -265,10 +265,7 @@ def _bode_figure(inp: ReportInput, out: Path, mode: str) -> Figure:
 
 def _sweep_figure(inp: ReportInput, runs: dict[str, ModeRun], out: Path, mode: str, progress: Progress) -> Figure:
     base = make_params(mode, **params_for(mode, inp.params))
-    t0 = inp.imu.t[0]
     fig, axes = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
-    incl = runs["inclinometer"]
-    ref = _reference_angles(inp)
     cmap = plt.get_cmap("viridis")
     variants = []
     if mode == "scalar":
@@ -294,38 +291,9 @@ def _sweep_figure(inp: ReportInput, runs: dict[str, ModeRun], out: Path, mode: s
         progress(f"  {mode} sweep {k + 1}/{len(variants)}: {label.replace('$^2$', '^2')}")
         params = {**inp.params, **{f"{mode}.{key}": value for key, value in change.items()}}
         results.append((label, run_mode(inp.imu, mode, params)))
+    series = [(label, r, cmap(k / max(len(results) - 1, 1))) for k, (label, r) in enumerate(results)]
     for ax, angle in zip(axes, ("roll", "pitch"), strict=True):
-        ax.plot(
-            _rel(incl.t, t0),
-            _degrees(getattr(incl, angle)),
-            color=COLOURS["inclinometer"],
-            linewidth=0.5,
-            label="inclinometer",
-        )
-        for k, (label, r) in enumerate(results):
-            ax.plot(
-                _rel(r.t, t0),
-                _degrees(getattr(r, angle)),
-                color=cmap(k / max(len(results) - 1, 1)),
-                linewidth=1.0,
-                label=label,
-            )
-        if ref is not None:
-            ax.plot(
-                _rel(ref[0], t0),
-                _degrees(ref[1] if angle == "roll" else ref[2]),
-                color="black",
-                linestyle="--",
-                linewidth=1.0,
-                label="reference",
-            )
-        _limit_to(
-            ax,
-            [_degrees(getattr(r, angle)) for _, r in results]
-            + ([_degrees(ref[1] if angle == "roll" else ref[2])] if ref is not None else []),
-        )
-        ax.set_ylabel(f"{angle} [deg]")
-        ax.grid(alpha=0.3)
+        has_ref = _plot_angles(ax, inp, runs["inclinometer"], series, angle)
     axes[0].legend(loc="best", fontsize=7, ncol=2)
     what = "R/Q ratios" if mode == "scalar" else "R, with Q fixed"
     axes[0].set_title(f"{mode.capitalize()} filter for several {what}, {inp.name}")
@@ -336,7 +304,7 @@ def _sweep_figure(inp: ReportInput, runs: dict[str, ModeRun], out: Path, mode: s
         name,
         f"{mode.capitalize()} filter for several {what} (larger R: more trust in the gyro model, "
         f"smoother and slower), with the inclinometer"
-        + (" and the reference" if ref is not None else "")
+        + (" and the reference" if has_ref else "")
         + f" (seed Figs. {figs}).",
     )
 

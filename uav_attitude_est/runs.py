@@ -6,6 +6,7 @@ configured accelerometer bias), as a baseline.
 
 from __future__ import annotations
 
+import argparse
 from dataclasses import dataclass
 from typing import Any
 
@@ -33,6 +34,17 @@ class ModeRun:
     roll: NDArray[np.float64]
     pitch: NDArray[np.float64]
     gyro_bias: NDArray[np.float64]
+
+
+def add_param_argument(parser: argparse.ArgumentParser) -> None:
+    """The `--param NAME=VALUE` option of the commands that run the filters."""
+    parser.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="filter parameter (repeatable; YAML values, e.g. accel_bias=[0.1,0,0]); imu_frame defaults to the bag's",
+    )
 
 
 def parse_param(text: str) -> tuple[str, Any]:

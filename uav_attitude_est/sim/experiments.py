@@ -138,6 +138,23 @@ BATISTA_ACCEL_VARIANCE = 0.01  # m^2/s^4
 BATISTA_GYRO_VARIANCE = 0.01 * math.pi / 180  # rad^2/s^2
 
 
+def _linear_experiment(name: str, motion: str, bias: Vector3) -> Experiment:
+    """Seed section 2.1.1 (no bias, Figs. 9-10) or 2.1.4 (with bias, Figs. 11-12): the linear model, pitch
+    driven by a sine or square rate input, noise variance 0.2 on the gyro and on the measured angle."""
+    input_name = "sine" if motion == "sine_rate" else "square"
+    return Experiment(
+        name,
+        f"linear model, {input_name} rate input, noise variance 0.2" + (", gyro bias" if any(bias) else ""),
+        motion,
+        _linear_sensors(bias),
+        40.0,
+        (0.0, 40.0),
+        amplitude=LINEAR_RATE,
+        period=LINEAR_PERIOD,
+        seed_section="2.1.4" if any(bias) else "2.1.1",
+    )
+
+
 def _linear_sensors(bias: Vector3) -> SensorModel:
     return SensorModel(
         frame="frd",
@@ -183,50 +200,10 @@ EXPERIMENTS: dict[str, Experiment] = {
             MANOEUVRE_TILT,
             seed_section="2.2.6",
         ),
-        Experiment(
-            "sine",
-            "linear model, sine rate input, noise variance 0.2",
-            "sine_rate",
-            _linear_sensors((0.0, 0.0, 0.0)),
-            40.0,
-            (0.0, 40.0),
-            amplitude=LINEAR_RATE,
-            period=LINEAR_PERIOD,
-            seed_section="2.1.1",
-        ),
-        Experiment(
-            "square",
-            "linear model, square rate input, noise variance 0.2",
-            "square_rate",
-            _linear_sensors((0.0, 0.0, 0.0)),
-            40.0,
-            (0.0, 40.0),
-            amplitude=LINEAR_RATE,
-            period=LINEAR_PERIOD,
-            seed_section="2.1.1",
-        ),
-        Experiment(
-            "sine_bias",
-            "linear model, sine rate input, noise variance 0.2, gyro bias",
-            "sine_rate",
-            _linear_sensors(LINEAR_GYRO_BIAS),
-            40.0,
-            (0.0, 40.0),
-            amplitude=LINEAR_RATE,
-            period=LINEAR_PERIOD,
-            seed_section="2.1.4",
-        ),
-        Experiment(
-            "square_bias",
-            "linear model, square rate input, noise variance 0.2, gyro bias",
-            "square_rate",
-            _linear_sensors(LINEAR_GYRO_BIAS),
-            40.0,
-            (0.0, 40.0),
-            amplitude=LINEAR_RATE,
-            period=LINEAR_PERIOD,
-            seed_section="2.1.4",
-        ),
+        _linear_experiment("sine", "sine_rate", (0.0, 0.0, 0.0)),
+        _linear_experiment("square", "square_rate", (0.0, 0.0, 0.0)),
+        _linear_experiment("sine_bias", "sine_rate", LINEAR_GYRO_BIAS),
+        _linear_experiment("square_bias", "square_rate", LINEAR_GYRO_BIAS),
         Experiment(
             "batista",
             "roll and pitch oscillation, gyro bias [2, -3, 1] deg/s (Batista et al. 2011)",

@@ -10,7 +10,7 @@ from pathlib import Path
 from uav_attitude_est.bag.io import QUATERNION_STAMPED, BagError, read_imu, read_quaternions, topic_types
 from uav_attitude_est.evaluation import DEFAULT_TOLERANCE, attitude_errors, format_table, pair_by_stamp
 from uav_attitude_est.groundtruth import IMU_TOPIC, REFERENCE_TOPIC, intervals_to_mask, read_description
-from uav_attitude_est.runs import RUNNABLE, parse_param, run_mode
+from uav_attitude_est.runs import RUNNABLE, add_param_argument, parse_param, run_mode
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
@@ -34,13 +34,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
         help=f"also run these filters over the bag's IMU ({', '.join(RUNNABLE)}) and score them",
     )
     parser.add_argument("--imu-topic", default=IMU_TOPIC, help=f"IMU topic for --run (default {IMU_TOPIC})")
-    parser.add_argument(
-        "--param",
-        action="append",
-        default=[],
-        metavar="NAME=VALUE",
-        help="filter parameter for --run (repeatable; YAML values); imu_frame defaults to the bag's",
-    )
+    add_param_argument(parser)
     parser.add_argument("--warmup", type=float, default=0.0, metavar="S", help="skip the first S seconds")
     parser.add_argument(
         "--remove-offset",

@@ -16,7 +16,7 @@ from uav_attitude_est.bag.io import (
     topic_types,
 )
 from uav_attitude_est.groundtruth import GYRO_BIAS_TOPIC, IMU_TOPIC, REFERENCE_TOPIC, read_description
-from uav_attitude_est.runs import parse_param
+from uav_attitude_est.runs import add_param_argument, parse_param
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
@@ -24,13 +24,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, required=True, help="folder for the PNG files and index.html")
     parser.add_argument("--imu-topic", default=IMU_TOPIC, help=f"default {IMU_TOPIC}")
     parser.add_argument("--reference-topic", default=REFERENCE_TOPIC, help=f"default {REFERENCE_TOPIC} (if present)")
-    parser.add_argument(
-        "--param",
-        action="append",
-        default=[],
-        metavar="NAME=VALUE",
-        help="filter parameter (repeatable; YAML values); imu_frame defaults to the bag's",
-    )
+    add_param_argument(parser)
     parser.add_argument(
         "--stats-window",
         type=float,
