@@ -9,7 +9,13 @@ from pathlib import Path
 
 from uav_attitude_est.bag.io import QUATERNION_STAMPED, BagError, read_imu, read_quaternions, topic_types
 from uav_attitude_est.evaluation import DEFAULT_TOLERANCE, attitude_errors, format_table, pair_by_stamp
-from uav_attitude_est.groundtruth import IMU_TOPIC, REFERENCE_TOPIC, intervals_to_mask, read_description
+from uav_attitude_est.groundtruth import (
+    DESCRIPTION_FILE,
+    IMU_TOPIC,
+    REFERENCE_TOPIC,
+    intervals_to_mask,
+    read_description,
+)
 from uav_attitude_est.runs import RUNNABLE, add_param_argument, parse_param, run_mode
 
 
@@ -54,6 +60,12 @@ def run(args: argparse.Namespace) -> int:
     ref_bag = args.reference_bag or args.bag
     try:
         description = read_description(ref_bag)
+        if not description:
+            print(
+                f"evaluate: {ref_bag} has no {DESCRIPTION_FILE}: IMU frame taken as FLU, every reference sample "
+                "scored (give --reference-bag the original bag for its frame and movement mask)",
+                file=sys.stderr,
+            )
         imu_frame = description.get("imu_frame", "flu")
         t_ref, q_ref = read_quaternions(ref_bag, args.reference_topic)
         mask = intervals_to_mask(t_ref, description.get("movement_intervals"))
