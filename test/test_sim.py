@@ -162,3 +162,16 @@ def test_batista_and_linear_noise_levels():
     true_pitch = np.arcsin(-rotate_to_imu(lin.q_true, [0, 0, 1])[:, 0])
     assert np.var(pitch - true_pitch) == pytest.approx(0.2, rel=0.1)
     np.testing.assert_allclose((lin.gyro - lin.motion.omega).var(axis=0), 0.2, rtol=0.1)
+
+
+def test_inclinometer_variance_of_experiment_c_matches_section_1_4():
+    # Seed 1.4: over 20-60 s of Experiment C the inclinometer (after the accelerometer bias) has variance
+    # 0.4418e-4 rad^2 in pitch and 0.6555e-4 rad^2 in roll; they follow from the accelerometer covariance of 1.3.
+    bag = BAGS / "sim_C_frd"
+    imu = read_imu(bag)
+    window = ImuWindowStats(*read_description(bag)["stats_window"], imu_frame="frd", accel_bias=SENSORS_C.accel_bias())
+    for k in range(len(imu.t)):
+        window.add(imu.t[k], imu.gyro[k], imu.accel[k])
+    variance = np.diag(window.roll_pitch.covariance)
+    standard_error = variance * np.sqrt(2.0 / window.roll_pitch.count)
+    np.testing.assert_array_less(np.abs(variance - [0.6555e-4, 0.4418e-4]), K * standard_error)

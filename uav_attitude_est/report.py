@@ -425,6 +425,8 @@ def _page(inp: ReportInput, runs: dict[str, ModeRun], figures: list[Figure]) -> 
                 f"accel covariance [m^2/s^4]:\n{np.array2string(stats.accel.covariance, precision=6)}\n"
                 f"gyro mean [rad/s]: {np.array2string(stats.gyro.mean, precision=6)}\n"
                 f"gyro covariance [rad^2/s^2]:\n{np.array2string(stats.gyro.covariance, precision=8)}"
+                f"\ninclinometer roll, pitch variance [rad^2] (seed 1.4, after the accelerometer bias): "
+                f"{np.array2string(np.diag(stats.roll_pitch.covariance), precision=6)}"
             )
         )
         parts.append("</pre>")
