@@ -175,3 +175,24 @@ def test_inclinometer_variance_of_experiment_c_matches_section_1_4():
     variance = np.diag(window.roll_pitch.covariance)
     standard_error = variance * np.sqrt(2.0 / window.roll_pitch.count)
     np.testing.assert_array_less(np.abs(variance - [0.6555e-4, 0.4418e-4]), K * standard_error)
+
+
+def test_simulate_command_regenerates_the_bundled_bags(tmp_path, capsys):
+    from uav_attitude_est.cli import main
+
+    out = tmp_path / "bags"
+    assert main(["simulate", "A", "E", "--out", str(out), "--frame", "both", "--rate", "100", "--seed", "0"]) == 0
+    for name in ("sim_A_flu", "sim_E_frd"):
+        new, bundled = read_imu(out / name), read_imu(BAGS / name)
+        np.testing.assert_array_equal(new.t, bundled.t)
+        np.testing.assert_array_equal(new.gyro, bundled.gyro)
+        np.testing.assert_array_equal(new.accel, bundled.accel)
+        np.testing.assert_array_equal(
+            read_quaternions(out / name, REFERENCE_TOPIC)[1], read_quaternions(BAGS / name, REFERENCE_TOPIC)[1]
+        )
+    assert main(["simulate", "A", "--out", str(out)]) == 1  # exists: not overwritten without --force
+    assert "--force" in capsys.readouterr().err
+    assert main(["simulate", "A", "--out", str(out), "--rate", "250", "--force"]) == 0
+    t = read_imu(out / "sim_A_flu").t
+    np.testing.assert_allclose(np.diff(t), 1 / 250, atol=1e-6)
+    assert main(["simulate", "Z", "--out", str(out)]) == 2
