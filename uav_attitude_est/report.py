@@ -314,9 +314,12 @@ def _error_figure(inp: ReportInput, runs: dict[str, ModeRun], out: Path) -> Figu
     t0 = inp.imu.t[0]
     mask = intervals_to_mask(t_ref, inp.movement_intervals)
     fig, ax = plt.subplots(figsize=(9, 4.5))
+    filter_errors = []
     for mode in ("inclinometer", *MODES_PLOTTED):
         pairs = pair_by_stamp(runs[mode].t, runs[mode].quaternion, t_ref, q_ref, score_mask=mask)
         err = np.degrees(inclination_error(pairs.q_est, pairs.q_ref))
+        if mode != "inclinometer" and len(err):
+            filter_errors.append(err)
         ax.plot(
             _rel(pairs.t, t0),
             err,
@@ -324,8 +327,8 @@ def _error_figure(inp: ReportInput, runs: dict[str, ModeRun], out: Path) -> Figu
             linewidth=0.8 if mode != "inclinometer" else 0.5,
             label=f"{mode} (RMSE {np.sqrt(np.mean(err**2)):.2f} deg)",
         )
-    values = [np.degrees(inclination_error(*_paired(runs[m], t_ref, q_ref, mask))) for m in MODES_PLOTTED]
-    top = max(float(np.percentile(v, 99.9)) for v in values if len(v)) if any(len(v) for v in values) else 1.0
+    # y range from the filters: the inclinometer's errors under acceleration would flatten them
+    top = max((float(np.percentile(e, 99.9)) for e in filter_errors), default=1.0)
     ax.set_ylim(0, 1.5 * top + 0.1)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("inclination error [deg]")
@@ -340,11 +343,6 @@ def _error_figure(inp: ReportInput, runs: dict[str, ModeRun], out: Path) -> Figu
         + (" and inside the movement intervals" if inp.movement_intervals else "")
         + ".",
     )
-
-
-def _paired(run: ModeRun, t_ref, q_ref, mask):
-    pairs = pair_by_stamp(run.t, run.quaternion, t_ref, q_ref, score_mask=mask)
-    return pairs.q_est, pairs.q_ref
 
 
 def figure_count(inp: ReportInput) -> int:
