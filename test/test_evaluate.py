@@ -119,3 +119,12 @@ def test_run_modes_on_the_bundled_real_bag(capsys):
     # the filter beats the accelerometer alone on a moving body
     assert rows["run:batista"]["inclination_rmse"] < rows["run:inclinometer"]["inclination_rmse"]
     assert rows["run:batista"]["inclination_rmse"] < 5.0
+
+
+def test_warmup_runs_from_the_first_estimate_not_the_first_scored_sample():
+    t = np.arange(100.0)
+    q = np.tile([0.0, 0.0, 0.0, 1.0], (100, 1))
+    mask = t >= 40  # e.g. BROAD's movement phase starts late
+    pairs = pair_by_stamp(t, q, t, q, score_mask=mask)
+    assert attitude_errors("x", pairs, warmup=10.0, t_start=0.0).samples == 60
+    assert attitude_errors("x", pairs, warmup=10.0).samples == 50  # without t_start: from the first pair

@@ -122,11 +122,19 @@ def _max(x: NDArray[np.float64]) -> float:
 
 
 def attitude_errors(
-    topic: str, pairs: Pairs, imu_frame: str = "flu", warmup: float = 0.0, offset: bool = False
+    topic: str,
+    pairs: Pairs,
+    imu_frame: str = "flu",
+    warmup: float = 0.0,
+    offset: bool = False,
+    t_start: float | None = None,
 ) -> AttitudeErrors:
-    """Roll, pitch and inclination errors (deg) of paired samples, after `warmup` s from the first
-    estimate, optionally after removing the constant tilt offset (estimated on the scored samples)."""
-    keep = pairs.t >= (pairs.t[0] + warmup) if len(pairs.t) else np.zeros(0, dtype=bool)
+    """Roll, pitch and inclination errors (deg) of paired samples, after `warmup` s from `t_start` (the
+    first estimate of the topic; default the first paired sample), optionally after removing the constant
+    tilt offset (estimated on the scored samples)."""
+    if t_start is None:
+        t_start = float(pairs.t[0]) if len(pairs.t) else 0.0
+    keep = pairs.t >= t_start + warmup
     q_est, q_ref = pairs.q_est[keep], pairs.q_ref[keep]
     extra: dict[str, float] = {}
     if offset and len(q_est):

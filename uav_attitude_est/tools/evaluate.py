@@ -41,7 +41,9 @@ def configure(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--imu-topic", default=IMU_TOPIC, help=f"IMU topic for --run (default {IMU_TOPIC})")
     add_param_argument(parser)
-    parser.add_argument("--warmup", type=float, default=0.0, metavar="S", help="skip the first S seconds")
+    parser.add_argument(
+        "--warmup", type=float, default=0.0, metavar="S", help="skip the first S seconds of each estimate topic"
+    )
     parser.add_argument(
         "--remove-offset",
         action="store_true",
@@ -99,7 +101,8 @@ def run(args: argparse.Namespace) -> int:
                 f"evaluate: {name}: no sample within {args.tolerance:g} s of a scored reference stamp", file=sys.stderr
             )
             return 1
-        rows.append(attitude_errors(name, pairs, imu_frame, args.warmup, args.remove_offset))
+        t_start = float(t_est[0])  # the warm-up runs from the topic's first estimate, scored or not
+        rows.append(attitude_errors(name, pairs, imu_frame, args.warmup, args.remove_offset, t_start))
     if args.json:
         print(
             json.dumps(
