@@ -196,3 +196,17 @@ def test_simulate_command_regenerates_the_bundled_bags(tmp_path, capsys):
     t = read_imu(out / "sim_A_flu").t
     np.testing.assert_allclose(np.diff(t), 1 / 250, atol=1e-6)
     assert main(["simulate", "Z", "--out", str(out)]) == 2
+
+
+def test_pitch_manoeuvre_signs_in_both_conventions():
+    from uav_attitude_est.core.rotations import roll_pitch_from_quaternion
+
+    flu = simulate(experiment("D"), frame="flu", seed=0)
+    frd = simulate(experiment("D"), frame="frd", seed=0)
+    _, pitch_flu = roll_pitch_from_quaternion(flu.q_true, "flu")
+    _, pitch_frd = roll_pitch_from_quaternion(frd.q_true, "frd")
+    np.testing.assert_allclose(pitch_frd, -pitch_flu, atol=1e-12)  # FRD (seed): pitch positive nose up
+    first = int(np.argmax(np.abs(pitch_flu) > np.radians(9.9)))
+    assert pitch_flu[first] > 0  # REP-103: nose down first...
+    later = first + 100
+    assert flu.motion.velocity[later, 0] > 0  # ...so the vehicle accelerates forward
