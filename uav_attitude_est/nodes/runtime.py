@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import signal
 import sys
 from collections.abc import Callable
 
 import rclpy
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
 
 from uav_attitude_est.nodes.ros_params import StartupError
 
@@ -23,17 +25,36 @@ def input_qos(reliability: str, depth: int) -> QoSProfile:
     )
 
 
+SIGNAL_CHECK_PERIOD = 0.1  # s
+
+
+def _interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt
+
+
 def run_node(make_node: Callable[[], Node], name: str, args: list[str] | None = None) -> int:
-    """rclpy.init, build the node, spin until shutdown (Ctrl-C, SIGTERM); 1 if the node cannot start."""
-    rclpy.init(args=args)
+    """rclpy.init, build the node, spin until SIGINT/SIGTERM, destroy it, shutdown; 1 if it cannot start.
+
+    The signals stop the spin (KeyboardInterrupt) while the context is still valid, so a node's
+    `destroy_node` can still log and save (imu_characterizer writes its file there).
+    """
+    signal.signal(signal.SIGTERM, _interrupt)
+    try:
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    except Exception as exc:  # noqa: BLE001 - rcl reports bad arguments (e.g. a params file) as RCLError
+        print(f"[{name}] cannot start: {exc}", file=sys.stderr, flush=True)
+        return 1
     try:
         try:
             node = make_node()
         except StartupError as exc:
             print(f"[{name}] cannot start: {exc}", file=sys.stderr, flush=True)
             return 1
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
         try:
-            rclpy.spin(node)
+            while True:  # short waits: the Python signal handlers run between them
+                executor.spin_once(timeout_sec=SIGNAL_CHECK_PERIOD)
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
         finally:
