@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from rotating_body import GRAVITY, rotating_body
 
-from uav_attitude_est import MODES, estimate, make_filter
+from uav_attitude_est import MODES, estimate, make_filter, make_params
 from uav_attitude_est.core import design
 from uav_attitude_est.core.inclinometer import roll_pitch_from_accel
 from uav_attitude_est.core.rotations import inclination_error, tilt_quaternion
@@ -195,6 +195,8 @@ def test_parameters_are_checked_with_their_names():
         make_filter("scalar", imu_frame="ned")
     with pytest.raises(ValueError, match="unknown parameter"):
         make_filter("scalar", accel_noise=1.0)
+    with pytest.raises(TypeError, match="must be ScalarParams"):
+        make_filter("scalar", params=make_params("augmented"))
 
 
 @pytest.mark.parametrize("mode", MODES)

@@ -48,7 +48,7 @@ class AttitudeFilter:
         self.mode = mode
         self._module = _MODULES[mode]
         self.params = params if params is not None else make_params(mode)
-        if not isinstance(self.params, params_class(mode)):
+        if type(self.params) is not params_class(mode):
             raise TypeError(f"params for mode {mode!r} must be {params_class(mode).__name__}")
         self._p = _pack(mode, self.params)
         self.x = np.zeros(self._module.STATE_SIZE)
@@ -101,7 +101,7 @@ class AttitudeFilter:
 
     def set_params(self, params: CommonParams) -> None:
         """New parameters from the next sample on; the state is kept."""
-        if not isinstance(params, params_class(self.mode)):
+        if type(params) is not params_class(self.mode):
             raise TypeError(f"params for mode {self.mode!r} must be {params_class(self.mode).__name__}")
         self.params = params
         self._p = _pack(self.mode, params)

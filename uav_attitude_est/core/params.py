@@ -122,28 +122,25 @@ class ScalarParams(CommonParams):
     """Per-axis Kalman filter, seed eqs. (6)-(10): state = angle, input = gyro rate."""
 
     angle_process_noise: tuple[float, float] = _positive(
-        "rad^2/s", "Q: intensity of the gyro (angle random walk) noise, [roll, pitch]", (1e-4, 1e-4), length=2
+        "rad^2/s",
+        "Q (Q[0,0] in augmented): intensity of the gyro angle random walk, [roll, pitch]",
+        (1e-4, 1e-4),
+        length=2,
     )
     measurement_noise: tuple[float, float] = _positive(
         "rad^2*s", "R: intensity of the inclinometer angle noise, [roll, pitch]", (1e-3, 1e-3), length=2
     )
-    initial_angle_variance: float = _positive("rad^2", "P(0): variance of the first inclinometer angle", 0.1)
+    initial_angle_variance: float = _positive("rad^2", "P(0)[0,0]: variance of the first inclinometer angle", 0.1)
 
 
 @dataclass(frozen=True)
-class AugmentedParams(CommonParams):
-    """Angle and gyro bias per axis, seed eqs. (11)-(13), (23)-(25)."""
+class AugmentedParams(ScalarParams):
+    """Angle and gyro bias per axis, seed eqs. (11)-(13), (23)-(25): the scalar filter's
+    parameters and those of the bias state."""
 
-    angle_process_noise: tuple[float, float] = _positive(
-        "rad^2/s", "Q[0,0]: intensity of the gyro (angle random walk) noise, [roll, pitch]", (1e-4, 1e-4), length=2
-    )
     bias_process_noise: tuple[float, float] = _positive(
         "rad^2/s^3", "Q[1,1]: intensity of the gyro bias random walk, [roll (x), pitch (y)]", (1e-8, 1e-8), length=2
     )
-    measurement_noise: tuple[float, float] = _positive(
-        "rad^2*s", "R: intensity of the inclinometer angle noise, [roll, pitch]", (1e-3, 1e-3), length=2
-    )
-    initial_angle_variance: float = _positive("rad^2", "P(0)[0,0]: variance of the first angle", 0.1)
     initial_bias_variance: float = _positive("rad^2/s^2", "P(0)[1,1]: variance of the initial gyro bias", 1e-4)
 
 
