@@ -1,0 +1,100 @@
+"""Helpers of the ROS tests: test bags from simple physics, and an in-process pub/sub harness.
+
+The bags hold `/imu/data_raw` from `rotating_body` (exact rates, accel = R^T [0, 0, g]) and
+`/ground_truth/orientation` (IMU to world), in FLU or FRD axes.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import defaultdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
+from rotating_body import rotating_body
+from sensor_msgs.msg import Imu
+
+from uav_attitude_est.bag.io import ImuSeries, iter_raw, write_bag
+from uav_attitude_est.core.rotations import FLU_FROM_FRD, quaternion_multiply
+
+IMU_TOPIC = "/imu/data_raw"
+REFERENCE_TOPIC = "/ground_truth/orientation"
+FLU_TO_FRD_AXES = np.diag([1.0, -1.0, -1.0])
+RELIABLE = QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE)
+
+
+def write_test_bag(
+    path: Path, rate: float = 100.0, duration: float = 20.0, frame: str = "flu", gyro_bias=(0.0, 0.0, 0.0)
+) -> Path:
+    """A bag of a body turning about all axes (stamps from t = 1000 s), with its ground truth."""
+    rec = rotating_body(rate, duration, gyro_bias=gyro_bias)
+    gyro, accel, q = rec.gyro, rec.accel, rec.quaternion
+    if frame == "frd":
+        gyro, accel = gyro @ FLU_TO_FRD_AXES.T, accel @ FLU_TO_FRD_AXES.T
+        q = quaternion_multiply(q, FLU_FROM_FRD)
+    t = 1000.0 + rec.t
+    imu = ImuSeries(t, gyro, accel, "imu_link")
+    return write_bag(path, imu={IMU_TOPIC: imu}, quaternions={REFERENCE_TOPIC: (t, q)})
+
+
+def imu_messages(bag: Path) -> list[Imu]:
+    """The bag's Imu messages, deserialized by rclpy from the stored bytes."""
+    return [deserialize_message(m.data, Imu) for m in iter_raw(bag, [IMU_TOPIC])]
+
+
+class Harness:
+    """An rclpy context with the node under test and a probe node that publishes Imu and records outputs."""
+
+    def __init__(self, args: list[str] | None = None) -> None:
+        self.context = Context()
+        rclpy.init(args=args, context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.probe = Node("probe", context=self.context)
+        self.executor.add_node(self.probe)
+        self.imu_publisher = self.probe.create_publisher(Imu, IMU_TOPIC, RELIABLE)
+        self.received: dict[str, list[Any]] = defaultdict(list)
+        self.nodes: list[Node] = []
+
+    def add(self, node: Node) -> Node:
+        self.nodes.append(node)
+        self.executor.add_node(node)
+        return node
+
+    def listen(self, topic: str, msg_type: type) -> None:
+        self.probe.create_subscription(msg_type, topic, self.received[topic].append, RELIABLE)
+
+    def spin_until(self, condition, timeout: float = 20.0) -> bool:
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if condition():
+                return True
+            self.executor.spin_once(timeout_sec=0.02)
+        return condition()
+
+    def publish(self, messages: list[Imu], expect: dict[str, int], timeout: float = 30.0) -> None:
+        """Publish the messages (after the node under test has subscribed) and wait for the outputs."""
+        assert self.spin_until(lambda: self.imu_publisher.get_subscription_count() >= 1, 10.0), "nobody subscribed"
+        listened = [topic for topic in self.received]
+        assert self.spin_until(lambda: all(self.probe.count_publishers(t) >= 1 for t in listened), 10.0)
+        self.spin_until(lambda: False, 0.3)  # let the probe's subscriptions match the new publishers
+        for msg in messages:
+            self.imu_publisher.publish(msg)
+            self.executor.spin_once(timeout_sec=0.0)
+        done = self.spin_until(lambda: all(len(self.received[t]) >= n for t, n in expect.items()), timeout)
+        counts = {t: len(self.received[t]) for t in expect}
+        assert done, f"expected {expect}, got {counts}"
+
+    def close(self) -> None:
+        for node in self.nodes:
+            self.executor.remove_node(node)
+            node.destroy_node()
+        self.probe.destroy_node()
+        self.executor.shutdown()
+        rclpy.shutdown(context=self.context)

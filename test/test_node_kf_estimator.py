@@ -1,0 +1,146 @@
+"""kf_estimator in process: every mode, its outputs, parameter checks, run-time changes, bad samples."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
+from rclpy.parameter import Parameter
+from ros_harness import REFERENCE_TOPIC, Harness, imu_messages, write_test_bag
+from sensor_msgs.msg import Imu
+
+from uav_attitude_est import estimate
+from uav_attitude_est.bag.io import read_imu, read_quaternions
+from uav_attitude_est.core.params import MODES
+from uav_attitude_est.core.rotations import inclination_error
+from uav_attitude_est.nodes.kf_estimator import KfEstimator
+from uav_attitude_est.nodes.kf_handler import DEFAULT_YAW_VARIANCE
+from uav_attitude_est.nodes.ros_params import StartupError
+
+RELIABLE_INPUT = [Parameter("reliability", value="reliable"), Parameter("qos_depth", value=10000)]
+
+
+@pytest.fixture(scope="module")
+def bag(tmp_path_factory):
+    return write_test_bag(tmp_path_factory.mktemp("kf") / "bag", rate=100.0, duration=20.0)
+
+
+@pytest.fixture
+def harness():
+    h = Harness()
+    for topic, msg_type in [
+        ("/attitude_est", QuaternionStamped),
+        ("/gyro_bias", Vector3Stamped),
+        ("/imu/data", Imu),
+        ("/roll_pitch", Vector3Stamped),
+    ]:
+        h.listen(topic, msg_type)
+    yield h
+    h.close()
+
+
+def _quaternions(msgs):
+    return np.array([[m.quaternion.x, m.quaternion.y, m.quaternion.z, m.quaternion.w] for m in msgs])
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_each_mode_publishes_the_core_estimates(harness, bag, mode):
+    node = harness.add(
+        KfEstimator(context=harness.context, parameter_overrides=[Parameter("mode", value=mode), *RELIABLE_INPUT])
+    )
+    messages = imu_messages(bag)
+    harness.publish(messages, {"/attitude_est": len(messages), "/roll_pitch": len(messages)})
+    assert node.handler.refused == 0
+    # The node's numbers are the batch API's, to the last bit (same core step, same stamps).
+    imu = read_imu(bag)
+    batch = estimate(imu.t, imu.gyro, imu.accel, mode=mode)
+    np.testing.assert_array_equal(_quaternions(harness.received["/attitude_est"]), batch.quaternion)
+    roll_pitch = np.array([[m.vector.x, m.vector.y, m.vector.z] for m in harness.received["/roll_pitch"]])
+    np.testing.assert_array_equal(roll_pitch[:, 0], batch.roll)
+    np.testing.assert_array_equal(roll_pitch[:, 1], batch.pitch)
+    assert not roll_pitch[:, 2].any()
+    # And the estimate is good: noiseless physics, after the first seconds.
+    _, q_true = read_quaternions(bag, REFERENCE_TOPIC)
+    error = np.degrees(inclination_error(batch.quaternion, q_true))[len(q_true) // 4 :]
+    assert error.mean() < 1.0, f"{mode}: mean inclination error {error.mean():.3f} deg"
+
+
+def test_output_messages(harness, bag):
+    harness.add(
+        KfEstimator(context=harness.context, parameter_overrides=[Parameter("frame_id", value="odom"), *RELIABLE_INPUT])
+    )
+    messages = imu_messages(bag)[:50]
+    harness.publish(messages, {t: 50 for t in ["/attitude_est", "/gyro_bias", "/imu/data", "/roll_pitch"]})
+    attitude, bias = harness.received["/attitude_est"][-1], harness.received["/gyro_bias"][-1]
+    imu_out, roll_pitch = harness.received["/imu/data"][-1], harness.received["/roll_pitch"][-1]
+    source = messages[-1]
+    for msg in (attitude, bias, imu_out, roll_pitch):
+        assert msg.header.stamp == source.header.stamp
+    assert attitude.header.frame_id == "odom"
+    assert imu_out.header.frame_id == bias.header.frame_id == roll_pitch.header.frame_id == "imu_link"
+    # imu/data is the input with orientation filled
+    assert imu_out.angular_velocity == source.angular_velocity
+    assert imu_out.linear_acceleration == source.linear_acceleration
+    assert imu_out.orientation == attitude.quaternion
+    cov = np.array(imu_out.orientation_covariance).reshape(3, 3)
+    assert cov[2, 2] == DEFAULT_YAW_VARIANCE
+    assert cov[0, 0] > 0 and cov[1, 1] > 0 and cov[0, 2] == cov[1, 2] == 0.0
+    assert np.all(np.isfinite([bias.vector.x, bias.vector.y, bias.vector.z]))  # batista estimates the bias
+
+
+def test_refused_samples_are_counted_not_fatal(harness, bag):
+    node = harness.add(KfEstimator(context=harness.context, parameter_overrides=RELIABLE_INPUT))
+    messages = imu_messages(bag)[:20]
+    bad = imu_messages(bag)[10]
+    bad.angular_velocity.x = math.nan
+    old = imu_messages(bag)[5]  # a stamp before the last one
+    harness.publish([*messages[:10], bad, old, *messages[10:]], {"/attitude_est": 20})
+    assert node.handler.refused == 2
+    assert "not finite" in node.handler.last_error or "stamp" in node.handler.last_error
+
+
+def test_run_time_parameters(harness, bag):
+    node = harness.add(KfEstimator(context=harness.context, parameter_overrides=RELIABLE_INPUT))
+    before = node.get_parameter("batista.accel_noise").value
+    result = node.set_parameters([Parameter("batista.accel_noise", value=-1.0)])[0]
+    assert not result.successful and "batista.accel_noise" in result.reason
+    assert node.get_parameter("batista.accel_noise").value == before
+    assert node.handler.filter.params.accel_noise == before
+    result = node.set_parameters([Parameter("mode", value="foo")])[0]
+    assert not result.successful and "'mode'" in result.reason and "batista" in result.reason
+    assert node.handler.config.mode == "batista"
+    # a valid noise change reaches the running filter, its state kept
+    harness.publish(imu_messages(bag)[:10], {"/attitude_est": 10})
+    filter_before = node.handler.filter
+    assert node.set_parameters([Parameter("batista.accel_noise", value=0.5)])[0].successful
+    assert node.handler.filter is filter_before and node.handler.filter.params.accel_noise == 0.5
+    # a mode change makes a new filter
+    assert node.set_parameters([Parameter("mode", value="scalar")])[0].successful
+    assert node.handler.filter.mode == "scalar" and not node.handler.filter.initialized
+    # QoS is read once
+    assert not node.set_parameters([Parameter("reliability", value="best_effort")])[0].successful
+
+
+@pytest.mark.parametrize(
+    ("override", "message"),
+    [
+        (Parameter("mode", value="foo"), "parameter 'mode' = 'foo': must be one of 'scalar', 'augmented', 'batista'"),
+        (Parameter("scalar.measurement_noise", value=[1e-3, -1.0]), "parameter 'scalar.measurement_noise'"),
+        (Parameter("batista.accel_noise", value=0.0), "parameter 'batista.accel_noise' = 0.0: must be > 0"),
+        (Parameter("imu_frame", value="ned"), "parameter 'imu_frame' = 'ned': must be one of 'flu', 'frd'"),
+    ],
+)
+def test_invalid_start_up_parameters_are_refused(override, message):
+    h = Harness()
+    try:
+        with pytest.raises(StartupError, match=message.replace("(", r"\(").replace(")", r"\)")):
+            KfEstimator(context=h.context, parameter_overrides=[override])
+    finally:
+        h.close()
+
+
+def test_default_sensor_data_qos_receives_from_reliable_publisher(harness, bag):
+    harness.add(KfEstimator(context=harness.context))  # best effort, depth 5: may drop under load, not here
+    harness.publish(imu_messages(bag)[:3], {"/attitude_est": 3})
