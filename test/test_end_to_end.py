@@ -1,0 +1,101 @@
+"""The installed kf_estimator as users run it: a bag played into it, its outputs recorded, scored.
+
+Also: the live node's estimates equal the offline replay's, bit for bit, on the same bag.
+"""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+
+import numpy as np
+import pytest
+from processes import Process, cli, executable
+from ros_harness import IMU_TOPIC, REFERENCE_TOPIC, write_test_bag
+
+from uav_attitude_est.bag.io import read_quaternions, read_vectors, topic_types
+from uav_attitude_est.core.rotations import inclination_error
+
+OUTPUTS = ["/attitude_est", "/gyro_bias", "/imu/data", "/roll_pitch"]
+
+
+@pytest.fixture(scope="module")
+def bag(tmp_path_factory):
+    return write_test_bag(tmp_path_factory.mktemp("e2e") / "input", rate=100.0, duration=20.0)
+
+
+@pytest.fixture(scope="module")
+def live(bag, tmp_path_factory):
+    """Play the bag into the running node and record everything; the recorded bag."""
+    out = tmp_path_factory.mktemp("e2e_live") / "recorded"
+    node = Process(
+        [
+            executable("kf_estimator"),
+            "--ros-args",
+            "-p",
+            "mode:=batista",
+            "-p",
+            "reliability:=reliable",
+            "-p",
+            "qos_depth:=5000",
+        ]
+    )
+    recorder = None
+    try:
+        node.wait_for_line("ready, mode 'batista'")
+        recorder = Process(cli("record", str(out), *OUTPUTS, IMU_TOPIC, REFERENCE_TOPIC))
+        recorder.wait_for_line("recording /attitude_est")
+        play = subprocess.run(
+            cli("play", str(bag), "--rate", "5", "--wait-for", f"{IMU_TOPIC}=2", "--wait-for", REFERENCE_TOPIC),
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+        assert play.returncode == 0, play.stderr
+        assert "play: 4002 messages on 2 topic(s)" in play.stdout
+        node_alive_after_play = node.popen.poll() is None
+        assert recorder.stop(signal.SIGINT) == 0, recorder.output
+        assert "record: wrote" in recorder.output
+        assert node_alive_after_play, node.output
+    finally:
+        if recorder is not None and recorder.popen.poll() is None:
+            recorder.stop()
+        assert node.stop(signal.SIGTERM) == 0, node.output
+    return out
+
+
+def test_recorded_outputs_and_error_against_ground_truth(bag, live):
+    types = topic_types(live)
+    assert types["/attitude_est"] == "geometry_msgs/msg/QuaternionStamped"
+    assert types["/imu/data"] == "sensor_msgs/msg/Imu"
+    t_est, q_est = read_quaternions(live, "/attitude_est")
+    t_ref, q_ref = read_quaternions(bag, REFERENCE_TOPIC)
+    assert len(t_est) == len(t_ref) == 2001  # reliable QoS: nothing lost
+    np.testing.assert_array_equal(t_est, t_ref)  # stamp = input stamp
+    error = np.degrees(inclination_error(q_est, q_ref))
+    settled = error[t_est >= t_est[0] + 5.0]
+    print(f"live kf_estimator (batista): inclination error mean {settled.mean():.4f} deg, max {settled.max():.4f} deg")
+    assert settled.mean() < 0.1 and settled.max() < 0.5  # noiseless physics
+    _, bias = read_vectors(live, "/gyro_bias")
+    assert len(bias) == 2001 and np.all(np.isfinite(bias))
+
+
+def test_live_equals_offline_replay(bag, live, tmp_path):
+    replayed = tmp_path / "replayed"
+    result = subprocess.run(cli("replay", str(bag), str(replayed), "--mode", "batista"), capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    for topic in ["/attitude_est"]:
+        t_live, q_live = read_quaternions(live, topic)
+        t_off, q_off = read_quaternions(replayed, topic)
+        np.testing.assert_array_equal(t_live, t_off)
+        np.testing.assert_array_equal(q_live, q_off)  # bit for bit
+    for topic in ["/gyro_bias", "/roll_pitch"]:
+        np.testing.assert_array_equal(read_vectors(live, topic)[1], read_vectors(replayed, topic)[1])
+
+
+def test_installed_executable_refuses_a_bad_mode():
+    result = subprocess.run(
+        [executable("kf_estimator"), "--ros-args", "-p", "mode:=foo"], capture_output=True, text=True, timeout=60
+    )
+    assert result.returncode != 0
+    assert "parameter 'mode' = 'foo': must be one of 'scalar', 'augmented', 'batista'" in result.stderr
