@@ -8,36 +8,11 @@ intensities, by the core's `noise_parameters`.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
 
 import numpy as np
-import yaml
 
 from uav_attitude_est.core.stats import ImuWindowStats, noise_parameters
-
-
-class _ParamsDumper(yaml.SafeDumper):
-    """Block mappings, inline lists, no anchors/aliases (the rcl params parser has none)."""
-
-    def ignore_aliases(self, data: Any) -> bool:
-        return True
-
-
-_ParamsDumper.add_representer(
-    list, lambda dumper, value: dumper.represent_sequence("tag:yaml.org,2002:seq", value, flow_style=True)
-)
-
-
-def nested(values: dict[str, Any]) -> dict[str, Any]:
-    """Dotted ROS parameter names as nested mappings (`batista.accel_noise` -> batista: {accel_noise})."""
-    tree: dict[str, Any] = {}
-    for name, value in values.items():
-        *parents, leaf = name.split(".")
-        node = tree
-        for parent in parents:
-            node = node.setdefault(parent, {})
-        node[leaf] = value
-    return tree
+from uav_attitude_est.nodes.specs import params_yaml
 
 
 def _matrix(m: np.ndarray, scale: float = 1.0) -> str:
@@ -68,10 +43,7 @@ def params_file_text(stats: ImuWindowStats, imu_frame: str, gravity: float) -> s
     """The YAML params file for kf_estimator and inclinometer from the window statistics."""
     values = noise_parameters(stats, imu_frame, gravity)
     header = "".join(f"# {line}\n" for line in ["imu_characterizer: window statistics", *summary(stats).splitlines()])
-    body = yaml.dump(
-        {"/**": {"ros__parameters": nested(values)}}, Dumper=_ParamsDumper, sort_keys=False, default_flow_style=False
-    )
-    return header + body
+    return header + params_yaml("/**", values)
 
 
 def write_params_file(path: str | Path, stats: ImuWindowStats, imu_frame: str, gravity: float) -> Path:

@@ -202,6 +202,36 @@ def reliability_specs() -> list[ParamSpec]:
     ]
 
 
+class _ParamsDumper(yaml.SafeDumper):
+    """Block mappings, inline lists, no anchors/aliases (the rcl params parser has none)."""
+
+    def ignore_aliases(self, data: Any) -> bool:
+        return True
+
+
+_ParamsDumper.add_representer(
+    list, lambda dumper, value: dumper.represent_sequence("tag:yaml.org,2002:seq", value, flow_style=True)
+)
+
+
+def nested(values: dict[str, Any]) -> dict[str, Any]:
+    """Dotted ROS parameter names as nested mappings (`batista.accel_noise` -> batista: {accel_noise})."""
+    tree: dict[str, Any] = {}
+    for name, value in values.items():
+        *parents, leaf = name.split(".")
+        node = tree
+        for parent in parents:
+            node = node.setdefault(parent, {})
+        node[leaf] = value
+    return tree
+
+
+def params_yaml(node_key: str, values: Mapping[str, Any]) -> str:
+    """A ROS params file for `node_key` ('/**' for every node) with these values (dotted names nested)."""
+    tree = {node_key: {"ros__parameters": nested(dict(values))}}
+    return yaml.dump(tree, Dumper=_ParamsDumper, sort_keys=False, default_flow_style=False)
+
+
 def _flatten(tree: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
     flat: dict[str, Any] = {}
     for key, value in tree.items():

@@ -1,0 +1,123 @@
+"""The ament_python package as colcon builds it for `ros2 run`, its config files and launch files.
+
+colcon (colcon-core, colcon-ros, colcon-python-setup-py from PyPI) builds the package into a
+temporary folder; the test then finds the executables the way `ros2 run` does (ament index,
+`<prefix>/lib/<package>/<executable>`) and starts one from the install space.
+"""
+
+from __future__ import annotations
+
+import ast
+import os
+import re
+import subprocess
+import sys
+from importlib.metadata import entry_points
+from pathlib import Path
+
+import pytest
+
+from uav_attitude_est.nodes.config_files import config_files
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGE = "uav_attitude_est"
+NODES = ("kf_estimator", "inclinometer", "imu_characterizer")
+
+
+@pytest.fixture(scope="module")
+def install(tmp_path_factory) -> Path:
+    base = tmp_path_factory.mktemp("colcon")
+    colcon = Path(sys.executable).parent / "colcon"
+    argv = [str(colcon) if colcon.exists() else "colcon", "--log-base", str(base / "log"), "build"]
+    argv += ["--paths", str(ROOT), "--build-base", str(base / "build"), "--install-base", str(base / "install")]
+    result = subprocess.run(argv, capture_output=True, text=True, timeout=300, cwd=base)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert f"Finished <<< {PACKAGE}" in result.stdout
+    return base / "install"
+
+
+def _install_env(install: Path) -> dict[str, str]:
+    """The environment `source install/setup.sh` gives, as colcon wrote it."""
+    script = f". {install / 'setup.sh'} && env -0"
+    out = subprocess.run(["sh", "-c", script], capture_output=True, check=True, env=dict(os.environ)).stdout
+    return dict(item.split("=", 1) for item in out.decode().split("\0") if "=" in item)
+
+
+def test_colcon_install_space_has_what_ros2_run_needs(install):
+    prefix = install / PACKAGE
+    assert (prefix / "share/ament_index/resource_index/packages" / PACKAGE).is_file()
+    share = prefix / "share" / PACKAGE
+    assert (share / "package.xml").is_file()
+    assert sorted(p.name for p in (share / "config").iterdir()) == sorted(config_files())
+    assert sorted(p.name for p in (share / "launch").iterdir()) == ["characterizer.launch.py", "estimator.launch.py"]
+    for node in NODES:
+        exe = prefix / "lib" / PACKAGE / node
+        assert exe.is_file() and os.access(exe, os.X_OK), exe
+
+
+def test_installed_executable_found_like_ros2_run_starts_and_checks_parameters(install):
+    env = _install_env(install)
+    assert str(install / PACKAGE) in env["AMENT_PREFIX_PATH"].split(os.pathsep)
+    # ros2 run: package prefix from the ament index, then <prefix>/lib/<package>/<executable>
+    lookup = f"from ament_index_python.packages import get_package_prefix; print(get_package_prefix('{PACKAGE}'))"
+    found = subprocess.run([sys.executable, "-c", lookup], capture_output=True, text=True, env=env, check=True)
+    exe = Path(found.stdout.strip()) / "lib" / PACKAGE / "kf_estimator"
+    assert exe.is_file()
+    result = subprocess.run(
+        [str(exe), "--ros-args", "-p", "mode:=foo"], capture_output=True, text=True, env=env, timeout=60
+    )
+    assert result.returncode == 1
+    assert "[kf_estimator] cannot start: parameter 'mode' = 'foo': must be one of" in result.stderr
+    where = subprocess.run(
+        [sys.executable, "-c", "import uav_attitude_est.nodes.kf_estimator as m; print(m.__file__)"],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=install,
+        check=True,
+    )
+    assert where.stdout.startswith(str(install)), where.stdout  # the installed copy, not the source tree
+
+
+def test_package_xml_declares_format_3_and_rosdep_keys():
+    text = (ROOT / "package.xml").read_text()
+    assert '<package format="3">' in text and "<build_type>ament_python</build_type>" in text
+    keys = set(re.findall(r"<(?:exec_|test_)?depend>([^<]+)</", text))
+    for key in ["rclpy", "sensor_msgs", "geometry_msgs", "std_srvs", "python3-numpy", "python3-scipy", "python3-yaml"]:
+        assert key in keys, key
+    assert 'install_requires=["setuptools"]' in (ROOT / "setup.py").read_text()
+
+
+def test_console_scripts():
+    scripts = {e.name: e.value for e in entry_points(group="console_scripts") if e.value.startswith(f"{PACKAGE}.")}
+    for node in NODES:
+        assert scripts[node] == f"{PACKAGE}.nodes.{node}:main"
+    assert scripts[PACKAGE] == f"{PACKAGE}.cli:main"
+
+
+def test_config_files_are_the_generated_defaults():
+    for name, text in config_files().items():
+        assert (ROOT / "config" / name).read_text() == text, (
+            f"config/{name}: run python -m {PACKAGE}.nodes.config_files"
+        )
+
+
+@pytest.mark.parametrize("name", ["estimator.launch.py", "characterizer.launch.py"])
+def test_launch_files_parse_and_name_real_executables_and_files(name):
+    """`launch` is not on PyPI: here the files are parsed, not run (they run on a ROS 2 install)."""
+    tree = ast.parse((ROOT / "launch" / name).read_text())
+    functions = {n.name for n in tree.body if isinstance(n, ast.FunctionDef)}
+    assert "generate_launch_description" in functions
+    strings = {n.value for n in ast.walk(tree) if isinstance(n, ast.Constant) and isinstance(n.value, str)}
+    calls = [n for n in ast.walk(tree) if isinstance(n, ast.Call) and getattr(n.func, "id", "") == "Node"]
+    executables = [k.value.value for c in calls for k in c.keywords if k.arg == "executable"]
+    assert executables and set(executables) <= set(NODES)
+    for file in strings & {"imu_characterizer.yaml"}:
+        assert (ROOT / "config" / file).is_file()
+    try:
+        from launch import LaunchDescription  # noqa: F401 - ROS's launch, only on a ROS install
+    except ImportError:
+        return
+    namespace: dict = {}
+    exec(compile(tree, name, "exec"), namespace)
+    assert namespace["generate_launch_description"]().entities
