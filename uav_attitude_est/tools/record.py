@@ -15,6 +15,7 @@ import time
 from collections.abc import Callable
 
 import rclpy
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -45,7 +46,6 @@ class Recorder(Node):
         self.qos = qos
         self.pending = list(topics)
         self.counts: dict[str, int] = {}
-        self.create_timer(0.1, self.subscribe_new)
         self.subscribe_new()
 
     def subscribe_new(self) -> None:
@@ -88,8 +88,11 @@ def run(args: argparse.Namespace) -> int:
     try:
         recorder = Recorder(writer, args.topics, qos, args.use_sim_time)
         deadline = None if args.duration is None else time.monotonic() + args.duration
+        executor = SingleThreadedExecutor()
+        executor.add_node(recorder)
         while not stop and (deadline is None or time.monotonic() < deadline):
-            rclpy.spin_once(recorder, timeout_sec=0.05)
+            executor.spin_once(timeout_sec=0.05)
+            recorder.subscribe_new()  # here, not in a timer: under sim time a timer waits for /clock
         recorder.destroy_node()
     except ValueError as exc:
         print(f"record: {exc}", file=sys.stderr)

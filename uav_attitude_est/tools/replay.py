@@ -9,7 +9,9 @@ node's, from `--params-file` (entries `/**` and `kf_estimator`), `--mode` overri
 from __future__ import annotations
 
 import argparse
+import shutil
 import sys
+from pathlib import Path
 
 from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import Imu
@@ -21,6 +23,7 @@ from uav_attitude_est.nodes.kf_handler import OUTPUT_TOPICS, KfHandler, kf_confi
 from uav_attitude_est.nodes.specs import load_params_file
 
 NODE_NAME = "kf_estimator"
+STORAGE_SUFFIXES = (".mcap", ".db3", ".zstd", ".lz4", ".db3-shm", ".db3-wal")
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
@@ -35,6 +38,18 @@ def configure(parser: argparse.ArgumentParser) -> None:
 def output_topic(name: str) -> str:
     """Absolute topic name of a node output (node in the root namespace)."""
     return "/" + name
+
+
+def copy_sidecar_files(in_bag: Path, out_bag: Path) -> list[str]:
+    """Copy the files beside a bag directory's storage (ground_truth.yaml, LICENSE, ...): derived data keeps them."""
+    if not in_bag.is_dir():
+        return []
+    copied = []
+    for file in sorted(in_bag.iterdir()):
+        if file.is_file() and file.name != "metadata.yaml" and not file.name.endswith(STORAGE_SUFFIXES):
+            shutil.copy2(file, out_bag / file.name)
+            copied.append(file.name)
+    return copied
 
 
 def run(args: argparse.Namespace) -> int:
@@ -64,10 +79,13 @@ def run(args: argparse.Namespace) -> int:
                     data = serialize_message(message)
                     writer.write_raw(output_topic(topic), type_name(OUTPUT_TOPICS[topic]), raw.timestamp, data)
                     counts[topic] += 1
+        copied = copy_sidecar_files(Path(args.in_bag), Path(args.out_bag))
     except (ValueError, BagError) as exc:
         print(f"replay: {exc}", file=sys.stderr)
         return 2
     print(f"replay: mode {handler.config.mode!r}, {counts['attitude_est']} estimates written to {args.out_bag}")
+    if copied:
+        print(f"replay: copied {', '.join(copied)} from {args.in_bag}")
     if handler.refused:
         print(f"replay: {handler.refused} IMU sample(s) refused; last: {handler.last_error}", file=sys.stderr)
     return 0
