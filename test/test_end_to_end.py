@@ -99,3 +99,12 @@ def test_installed_executable_refuses_a_bad_mode():
     )
     assert result.returncode != 0
     assert "parameter 'mode' = 'foo': must be one of 'scalar', 'augmented', 'batista'" in result.stderr
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_nodes_stop_on_signals_even_when_started_with_sigint_ignored(sig):
+    """A shell starts background jobs with SIGINT ignored; the nodes still stop on it (and on SIGTERM)."""
+    for name in ("kf_estimator", "inclinometer", "imu_characterizer"):
+        node = Process([executable(name)], ignore_sigint=True)
+        node.wait_for_line("ready")
+        assert node.stop(sig) == 0, node.output

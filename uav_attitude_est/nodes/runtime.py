@@ -38,7 +38,8 @@ def run_node(make_node: Callable[[], Node], name: str, args: list[str] | None = 
     The signals stop the spin (KeyboardInterrupt) while the context is still valid, so a node's
     `destroy_node` can still log and save (imu_characterizer writes its file there).
     """
-    signal.signal(signal.SIGTERM, _interrupt)
+    for sig in (signal.SIGINT, signal.SIGTERM):  # SIGINT too: a shell starts background jobs with it ignored
+        signal.signal(sig, _interrupt)
     try:
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     except Exception as exc:  # noqa: BLE001 - rcl reports bad arguments (e.g. a params file) as RCLError
