@@ -22,7 +22,7 @@ from uav_attitude_est.bag.stamps import stamp_to_seconds
 from uav_attitude_est.core.stats import ImuWindowStats
 from uav_attitude_est.nodes.characterization import summary, write_params_file
 from uav_attitude_est.nodes.kf_handler import INPUT_TOPIC
-from uav_attitude_est.nodes.ros_params import ParameterGuard, StartupError, declare
+from uav_attitude_est.nodes.ros_params import configure
 from uav_attitude_est.nodes.runtime import input_qos, run_node
 from uav_attitude_est.nodes.specs import ParamSpec, check_all, filter_specs, reliability_specs
 
@@ -70,12 +70,7 @@ class ImuCharacterizer(Node):
 
     def __init__(self, **node_options: Any) -> None:
         super().__init__(NAME, **node_options)
-        values = declare(self, SPECS)
-        try:
-            self.config = characterizer_config(values)
-        except ValueError as exc:
-            raise StartupError(str(exc)) from None
-        self._guard = ParameterGuard(self, values, characterizer_config, self._set_config)
+        self.config, values = configure(self, SPECS, characterizer_config, self._set_config)
         self.stats: ImuWindowStats | None = None  # made at the first message (window reference)
         self.create_service(Trigger, "~/reset", self._on_reset)
         self.create_service(Trigger, "~/save", self._on_save)

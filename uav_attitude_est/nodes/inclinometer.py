@@ -23,7 +23,7 @@ from uav_attitude_est.core.inclinometer import roll_pitch_from_accel
 from uav_attitude_est.core.params import CommonParams
 from uav_attitude_est.core.rotations import tilt_quaternion
 from uav_attitude_est.nodes.kf_handler import INPUT_TOPIC
-from uav_attitude_est.nodes.ros_params import ParameterGuard, StartupError, declare
+from uav_attitude_est.nodes.ros_params import configure
 from uav_attitude_est.nodes.runtime import input_qos, run_node
 from uav_attitude_est.nodes.specs import check_all, common_params, filter_specs, frame_id_spec, reliability_specs
 
@@ -50,12 +50,7 @@ class Inclinometer(Node):
 
     def __init__(self, **node_options: Any) -> None:
         super().__init__(NAME, **node_options)
-        values = declare(self, SPECS)
-        try:
-            self.config = inclinometer_config(values)
-        except ValueError as exc:
-            raise StartupError(str(exc)) from None
-        self._guard = ParameterGuard(self, values, inclinometer_config, self._set_config)
+        self.config, values = configure(self, SPECS, inclinometer_config, self._set_config)
         self.roll_pitch_publisher = self.create_publisher(Vector3Stamped, "~/roll_pitch", 10)
         self.tilt_publisher = self.create_publisher(QuaternionStamped, "~/tilt", 10)
         qos = input_qos(values["reliability"], values["qos_depth"])

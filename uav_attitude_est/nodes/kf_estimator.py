@@ -16,7 +16,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import Imu
 
 from uav_attitude_est.nodes.kf_handler import INPUT_TOPIC, OUTPUT_TOPICS, SPECS, KfConfig, KfHandler, kf_config, warm_up
-from uav_attitude_est.nodes.ros_params import ParameterGuard, StartupError, declare
+from uav_attitude_est.nodes.ros_params import configure
 from uav_attitude_est.nodes.runtime import input_qos, run_node
 
 NAME = "kf_estimator"
@@ -28,14 +28,9 @@ class KfEstimator(Node):
 
     def __init__(self, **node_options: Any) -> None:
         super().__init__(NAME, **node_options)
-        values = declare(self, SPECS)
-        try:
-            config = kf_config(values)
-        except ValueError as exc:
-            raise StartupError(str(exc)) from None
+        config, _ = configure(self, SPECS, kf_config, self._reconfigure)
         warm_up(config.mode, config.params[config.mode])
         self.handler = KfHandler(config)
-        self._guard = ParameterGuard(self, values, kf_config, self._reconfigure)
         self._outputs = {
             topic: self.create_publisher(msg_type, topic, OUTPUT_QOS_DEPTH) for topic, msg_type in OUTPUT_TOPICS.items()
         }

@@ -106,3 +106,23 @@ class ParameterGuard(Generic[Config]):
         config, self._pending = self._pending, None
         if config is not None:
             self._apply(config)
+
+
+def configure(
+    node: Node,
+    specs: Iterable[ParamSpec],
+    build: Callable[[dict[str, Any]], Config],
+    apply: Callable[[Config], None],
+) -> tuple[Config, dict[str, Any]]:
+    """Declare `specs`, build the node's configuration (StartupError if refused), guard run-time changes.
+
+    Returns the configuration and the parameter values it was built from; accepted changes are
+    passed to `apply` (the guard lives as long as the node, which holds its callbacks).
+    """
+    values = declare(node, specs)
+    try:
+        config = build(values)
+    except ValueError as exc:
+        raise StartupError(str(exc)) from None
+    ParameterGuard(node, values, build, apply)
+    return config, values
