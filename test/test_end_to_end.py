@@ -11,9 +11,11 @@ import subprocess
 import numpy as np
 import pytest
 from processes import Process, cli, executable
+from rclpy.serialization import deserialize_message
 from ros_harness import IMU_TOPIC, REFERENCE_TOPIC, write_test_bag
 
-from uav_attitude_est.bag.io import read_quaternions, read_vectors, topic_types
+from uav_attitude_est.bag.io import iter_raw, read_quaternions, read_vectors, topic_types
+from uav_attitude_est.bag.ros_types import message_class
 from uav_attitude_est.core.rotations import inclination_error
 
 OUTPUTS = ["/attitude_est", "/gyro_bias", "/imu/data", "/roll_pitch"]
@@ -84,13 +86,16 @@ def test_live_equals_offline_replay(bag, live, tmp_path):
     replayed = tmp_path / "replayed"
     result = subprocess.run(cli("replay", str(bag), str(replayed), "--mode", "batista"), capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
-    for topic in ["/attitude_est"]:
-        t_live, q_live = read_quaternions(live, topic)
-        t_off, q_off = read_quaternions(replayed, topic)
-        np.testing.assert_array_equal(t_live, t_off)
-        np.testing.assert_array_equal(q_live, q_off)  # bit for bit
-    for topic in ["/gyro_bias", "/roll_pitch"]:
-        np.testing.assert_array_equal(read_vectors(live, topic)[1], read_vectors(replayed, topic)[1])
+    t_live, q_live = read_quaternions(live, "/attitude_est")
+    t_off, q_off = read_quaternions(replayed, "/attitude_est")
+    np.testing.assert_array_equal(t_live, t_off)
+    np.testing.assert_array_equal(q_live, q_off)  # bit for bit
+    types = topic_types(live)
+    for topic in OUTPUTS:  # every field of every output message (CDR padding bytes are not initialized)
+        msg_type = message_class(types[topic])
+        live_msgs = [deserialize_message(m.data, msg_type) for m in iter_raw(live, [topic])]
+        assert live_msgs == [deserialize_message(m.data, msg_type) for m in iter_raw(replayed, [topic])], topic
+        assert len(live_msgs) == 2001
 
 
 def test_installed_executable_refuses_a_bad_mode():
