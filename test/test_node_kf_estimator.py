@@ -14,7 +14,7 @@ from sensor_msgs.msg import Imu
 from uav_attitude_est import estimate
 from uav_attitude_est.bag.io import read_imu, read_quaternions
 from uav_attitude_est.core.params import MODES
-from uav_attitude_est.core.rotations import inclination_error
+from uav_attitude_est.core.rotations import inclination_error, roll_pitch_from_quaternion
 from uav_attitude_est.nodes.kf_estimator import KfEstimator
 from uav_attitude_est.nodes.kf_handler import DEFAULT_YAW_VARIANCE
 from uav_attitude_est.nodes.ros_params import StartupError
@@ -144,3 +144,21 @@ def test_invalid_start_up_parameters_are_refused(override, message):
 def test_default_sensor_data_qos_receives_from_reliable_publisher(harness, bag):
     harness.add(KfEstimator(context=harness.context))  # best effort, depth 5: may drop under load, not here
     harness.publish(imu_messages(bag)[:3], {"/attitude_est": 3})
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_frd_imu(harness, tmp_path, mode):
+    """The seed's drone axes (accel z about -9.81 when level): imu_frame frd, angles in its convention."""
+    bag = write_test_bag(tmp_path / "frd", duration=20.0, frame="frd")
+    overrides = [Parameter("mode", value=mode), Parameter("imu_frame", value="frd"), *RELIABLE_INPUT]
+    harness.add(KfEstimator(context=harness.context, parameter_overrides=overrides))
+    messages = imu_messages(bag)
+    harness.publish(messages, {"/attitude_est": len(messages), "/roll_pitch": len(messages)})
+    _, q_true = read_quaternions(bag, REFERENCE_TOPIC)
+    settled = slice(len(q_true) // 4, None)
+    error = np.degrees(inclination_error(_quaternions(harness.received["/attitude_est"]), q_true))[settled]
+    assert error.mean() < 1.0, f"{mode} frd: mean inclination error {error.mean():.3f} deg"
+    roll_true, pitch_true = roll_pitch_from_quaternion(q_true, "frd")
+    rp = np.array([[m.vector.x, m.vector.y] for m in harness.received["/roll_pitch"]])
+    assert np.degrees(np.abs(rp[settled, 0] - roll_true[settled])).mean() < 1.0
+    assert np.degrees(np.abs(rp[settled, 1] - pitch_true[settled])).mean() < 1.0
