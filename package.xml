@@ -26,10 +26,12 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <!-- python3-numba resolves on Debian and on Ubuntu bionic/focal; on noble install python3-numba with apt
+       or numba with pip, and pass skip-keys python3-numba to rosdep install (README). -->
   <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
-  <!-- rosbags is not packaged by Debian/Ubuntu: installed by rosdep through pip -->
-  <exec_depend>python3-rosbags-pip</exec_depend>
+  <!-- rosbags (the bag tools only, not the nodes) has no rosdep key and no Debian/Ubuntu package:
+       pip install rosbags (README). -->
 
   <test_depend>python3-pytest</test_depend>
 

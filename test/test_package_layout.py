@@ -121,3 +121,14 @@ def test_launch_files_parse_and_name_real_executables_and_files(name):
     namespace: dict = {}
     exec(compile(tree, name, "exec"), namespace)
     assert namespace["generate_launch_description"]().entities
+
+
+def test_nodes_do_not_need_rosbags_or_matplotlib():
+    """rosbags has no rosdep key (README): only the bag tools may import it."""
+    code = (
+        "import sys\n"
+        + "".join(f"import {PACKAGE}.nodes.{node}\n" for node in NODES)
+        + "print(sorted(m for m in ('rosbags', 'matplotlib') if m in sys.modules))"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert result.stdout.strip() == "[]"
