@@ -102,9 +102,10 @@ class ParameterGuard(Generic[Config]):
         return SetParametersResult(successful=True)
 
     def _commit(self, parameters: list[Parameter]) -> None:
-        self._values.update({p.name: p.value for p in parameters if p.name in self._values})
+        ours = {p.name: p.value for p in parameters if p.name in self._values}
+        self._values.update(ours)
         config, self._pending = self._pending, None
-        if config is not None:
+        if config is not None and ours:  # not for parameters of rclpy's own (use_sim_time)
             self._apply(config)
 
 
