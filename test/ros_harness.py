@@ -81,15 +81,20 @@ class Harness:
     def publish(self, messages: list[Imu], expect: dict[str, int], timeout: float = 30.0) -> None:
         """Publish the messages (after the node under test has subscribed) and wait for the outputs."""
         assert self.spin_until(lambda: self.imu_publisher.get_subscription_count() >= 1, 10.0), "nobody subscribed"
-        listened = [topic for topic in self.received]
-        assert self.spin_until(lambda: all(self.probe.count_publishers(t) >= 1 for t in listened), 10.0)
-        self.spin_until(lambda: False, 0.3)  # let the probe's subscriptions match the new publishers
+        listened = list(self.received)
+        assert self.spin_until(lambda: all(self._matched(t) for t in listened), 10.0), "outputs not matched"
         for msg in messages:
             self.imu_publisher.publish(msg)
             self.executor.spin_once(timeout_sec=0.0)
         done = self.spin_until(lambda: all(len(self.received[t]) >= n for t, n in expect.items()), timeout)
         counts = {t: len(self.received[t]) for t in expect}
         assert done, f"expected {expect}, got {counts}"
+
+    def _matched(self, topic: str) -> bool:
+        """Whether the node under test's publisher of `topic` has matched the probe's subscription."""
+        return any(
+            p.topic_name == topic and p.get_subscription_count() >= 1 for node in self.nodes for p in node.publishers
+        )
 
     def close(self) -> None:
         for node in self.nodes:
