@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import signal
 import subprocess
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -21,26 +22,14 @@ from uav_attitude_est.core.rotations import inclination_error
 OUTPUTS = ["/attitude_est", "/gyro_bias", "/imu/data", "/roll_pitch"]
 
 
-@pytest.fixture(scope="module")
-def bag(tmp_path_factory):
-    return write_test_bag(tmp_path_factory.mktemp("e2e") / "input", rate=100.0, duration=20.0)
+BUNDLED_BAG = Path(__file__).resolve().parents[1] / "bags" / "sim_D_flu"  # seed manoeuvre D, with ground truth
 
 
-@pytest.fixture(scope="module")
-def live(bag, tmp_path_factory):
-    """Play the bag into the running node and record everything; the recorded bag."""
-    out = tmp_path_factory.mktemp("e2e_live") / "recorded"
+def play_into_live_node(bag: Path, out: Path, rate: float) -> Path:
+    """Start the installed kf_estimator, record its outputs, play the bag's IMU and reference; the recorded bag."""
     node = Process(
-        [
-            executable("kf_estimator"),
-            "--ros-args",
-            "-p",
-            "mode:=batista",
-            "-p",
-            "reliability:=reliable",
-            "-p",
-            "qos_depth:=5000",
-        ]
+        [executable("kf_estimator"), "--ros-args", "-p", "mode:=batista"]
+        + ["-p", "reliability:=reliable", "-p", "qos_depth:=5000"]
     )
     recorder = None
     try:
@@ -48,13 +37,15 @@ def live(bag, tmp_path_factory):
         recorder = Process(cli("record", str(out), *OUTPUTS, IMU_TOPIC, REFERENCE_TOPIC))
         recorder.wait_for_line("recording /attitude_est")
         play = subprocess.run(
-            cli("play", str(bag), "--rate", "5", "--wait-for", f"{IMU_TOPIC}=2", "--wait-for", REFERENCE_TOPIC),
+            cli("play", str(bag), "--rate", str(rate), "--topics", IMU_TOPIC, REFERENCE_TOPIC)
+            + ["--wait-for", f"{IMU_TOPIC}=2", "--wait-for", REFERENCE_TOPIC],
             capture_output=True,
             text=True,
-            timeout=120,
+            timeout=300,
         )
         assert play.returncode == 0, play.stderr
-        assert "play: 4002 messages on 2 topic(s)" in play.stdout
+        n = len(read_quaternions(bag, REFERENCE_TOPIC)[0])
+        assert f"play: {2 * n} messages on 2 topic(s)" in play.stdout
         node_alive_after_play = node.popen.poll() is None
         assert recorder.stop(signal.SIGINT) == 0, recorder.output
         assert "record: wrote" in recorder.output
@@ -64,6 +55,22 @@ def live(bag, tmp_path_factory):
             recorder.stop()
         assert node.stop(signal.SIGTERM) == 0, node.output
     return out
+
+
+@pytest.fixture(scope="module")
+def bag(tmp_path_factory):
+    """Exact physics: a body turning about all axes, no sensor errors."""
+    return write_test_bag(tmp_path_factory.mktemp("e2e") / "input", rate=100.0, duration=20.0)
+
+
+@pytest.fixture(scope="module")
+def live(bag, tmp_path_factory):
+    return play_into_live_node(bag, tmp_path_factory.mktemp("e2e_live") / "recorded", rate=5.0)
+
+
+@pytest.fixture(scope="module")
+def live_bundled(tmp_path_factory):
+    return play_into_live_node(BUNDLED_BAG, tmp_path_factory.mktemp("e2e_bundled") / "recorded", rate=8.0)
 
 
 def test_recorded_outputs_and_error_against_ground_truth(bag, live):
@@ -82,7 +89,26 @@ def test_recorded_outputs_and_error_against_ground_truth(bag, live):
     assert len(bias) == 2001 and np.all(np.isfinite(bias))
 
 
-def test_live_equals_offline_replay(bag, live, tmp_path):
+def test_bundled_bag_error_against_ground_truth(live_bundled):
+    t_est, q_est = read_quaternions(live_bundled, "/attitude_est")
+    t_ref, q_ref = read_quaternions(BUNDLED_BAG, REFERENCE_TOPIC)
+    np.testing.assert_array_equal(t_est, t_ref)  # every sample estimated, stamps kept
+    error = np.degrees(inclination_error(q_est, q_ref))
+    print(
+        f"live kf_estimator (batista) on {BUNDLED_BAG.name}: inclination error mean {error.mean():.3f} deg, "
+        f"rms {np.sqrt(np.mean(error**2)):.3f} deg, max {error.max():.3f} deg"
+    )
+    # a 10 deg manoeuvre with thrust: the accelerometer alone is off by 4.3 deg on average, 11.2 at most
+    assert error.mean() < 4.0 and error.max() < 10.0
+
+
+@pytest.mark.parametrize("which", ["physics", "bundled"])
+def test_live_equals_offline_replay(which, request, tmp_path):
+    bag, live = (
+        (request.getfixturevalue("bag"), request.getfixturevalue("live"))
+        if which == "physics"
+        else (BUNDLED_BAG, request.getfixturevalue("live_bundled"))
+    )
     replayed = tmp_path / "replayed"
     result = subprocess.run(cli("replay", str(bag), str(replayed), "--mode", "batista"), capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
@@ -95,7 +121,7 @@ def test_live_equals_offline_replay(bag, live, tmp_path):
         msg_type = message_class(types[topic])
         live_msgs = [deserialize_message(m.data, msg_type) for m in iter_raw(live, [topic])]
         assert live_msgs == [deserialize_message(m.data, msg_type) for m in iter_raw(replayed, [topic])], topic
-        assert len(live_msgs) == 2001
+        assert len(live_msgs) == len(read_quaternions(bag, REFERENCE_TOPIC)[0])
 
 
 def test_installed_executable_refuses_a_bad_mode():
