@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -129,13 +130,16 @@ def test_run_time_parameters(harness, bag):
         (Parameter("mode", value="foo"), "parameter 'mode' = 'foo': must be one of 'scalar', 'augmented', 'batista'"),
         (Parameter("scalar.measurement_noise", value=[1e-3, -1.0]), "parameter 'scalar.measurement_noise'"),
         (Parameter("batista.accel_noise", value=0.0), "parameter 'batista.accel_noise' = 0.0: must be > 0"),
+        (Parameter("batista.accel_noise", value=-1.0), "parameter 'batista.accel_noise' = -1.0: must be > 0 [m^2/s^3]"),
+        (Parameter("gravity", value=9), "parameter 'gravity' = 9: must be a floating-point number (write 1.0, not 1)"),
+        (Parameter("qos_depth", value=0), "parameter 'qos_depth' = 0: must be >= 1"),
         (Parameter("imu_frame", value="ned"), "parameter 'imu_frame' = 'ned': must be one of 'flu', 'frd'"),
     ],
 )
 def test_invalid_start_up_parameters_are_refused(override, message):
     h = Harness()
     try:
-        with pytest.raises(StartupError, match=message.replace("(", r"\(").replace(")", r"\)")):
+        with pytest.raises(StartupError, match=re.escape(message)):
             KfEstimator(context=h.context, parameter_overrides=[override])
     finally:
         h.close()

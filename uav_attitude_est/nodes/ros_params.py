@@ -8,9 +8,11 @@ parameter); an accepted set is applied after rclpy has stored it.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable, Iterable
 from typing import Any, Generic, TypeVar
 
+import yaml
 from rcl_interfaces.msg import (
     FloatingPointRange,
     IntegerRange,
@@ -65,12 +67,27 @@ def declare(node: Node, specs: Iterable[ParamSpec]) -> dict[str, Any]:
         try:
             parameter = node.declare_parameter(spec.name, spec.default, descriptor(spec))
         except ParameterException as exc:
-            reason = str(exc).removesuffix(f": {spec.name}")
-            allowed = spec.allowed() or f"a {spec.kind.replace('_', ' ')}"
-            unit = f" [{spec.unit}]" if spec.unit else ""
-            raise StartupError(f"parameter '{spec.name}': {reason}; allowed: {allowed}{unit}") from None
+            raise StartupError(_refusal(spec, str(exc).removesuffix(f": {spec.name}"))) from None
         values[spec.name] = parameter.value
     return values
+
+
+_REFUSED_VALUE = re.compile(r"Invalid parameter value \((?P<v>.*?)\) for parameter|to '(?P<t>.*?)' of type")
+
+
+def _refusal(spec: ParamSpec, reason: str) -> str:
+    """The message of a value rclpy refused (range, type), in the words of `spec.check` when it can be."""
+    found = _REFUSED_VALUE.search(reason)
+    if found:
+        try:
+            spec.check(yaml.safe_load(found.group("v") or found.group("t")))
+        except ValueError as exc:
+            return str(exc)
+        except yaml.YAMLError:
+            pass
+    allowed = spec.allowed() or f"a {spec.kind.replace('_', ' ')}"
+    unit = f" [{spec.unit}]" if spec.unit else ""
+    return f"parameter '{spec.name}': {reason}; allowed: {allowed}{unit}"
 
 
 class ParameterGuard(Generic[Config]):
