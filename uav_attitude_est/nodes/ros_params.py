@@ -55,7 +55,7 @@ def descriptor(spec: ParamSpec) -> ParameterDescriptor:
         high = spec.maximum if spec.maximum is not None else float("inf")
         d.floating_point_range = [FloatingPointRange(from_value=float(low), to_value=float(high), step=0.0)]
     if spec.kind == "integer" and spec.minimum is not None:
-        high = int(spec.maximum) if spec.maximum is not None else 2**62
+        high = int(spec.maximum) if spec.maximum is not None else 2**31 - 1
         d.integer_range = [IntegerRange(from_value=int(spec.minimum), to_value=high, step=1)]
     return d
 

@@ -198,7 +198,14 @@ def reliability_specs() -> list[ParamSpec]:
             choices=("best_effort", "reliable"),
             read_only=True,
         ),
-        ParamSpec("qos_depth", 5, "QoS history depth of the imu/data_raw subscription", minimum=1, read_only=True),
+        ParamSpec(
+            "qos_depth",
+            5,
+            "QoS history depth of the imu/data_raw subscription",
+            minimum=1,
+            maximum=100000,
+            read_only=True,
+        ),
     ]
 
 
