@@ -17,7 +17,7 @@ from uav_attitude_est.bag.io import read_imu, read_quaternions
 from uav_attitude_est.core.params import MODES
 from uav_attitude_est.core.rotations import inclination_error, roll_pitch_from_quaternion
 from uav_attitude_est.nodes.kf_estimator import KfEstimator
-from uav_attitude_est.nodes.kf_handler import DEFAULT_YAW_VARIANCE
+from uav_attitude_est.nodes.kf_handler import DEFAULT_YAW_VARIANCE, SPECS
 from uav_attitude_est.nodes.ros_params import StartupError
 
 RELIABLE_INPUT = [Parameter("reliability", value="reliable"), Parameter("qos_depth", value=10000)]
@@ -166,3 +166,20 @@ def test_frd_imu(harness, tmp_path, mode):
     rp = np.array([[m.vector.x, m.vector.y] for m in harness.received["/roll_pitch"]])
     assert np.degrees(np.abs(rp[settled, 0] - roll_true[settled])).mean() < 1.0
     assert np.degrees(np.abs(rp[settled, 1] - pitch_true[settled])).mean() < 1.0
+
+
+def test_every_parameter_is_described():
+    h = Harness()
+    try:
+        node = KfEstimator(context=h.context)
+        names = [s.name for s in SPECS]
+        for name, d in zip(names, node.describe_parameters(names), strict=True):
+            assert d.description and d.name == name
+        d = node.describe_parameter("batista.accel_noise")
+        assert "[m^2/s^3]" in d.description and "> 0" in d.additional_constraints
+        assert d.floating_point_range[0].from_value == 0.0 and d.floating_point_range[0].to_value == math.inf
+        assert "one of 'scalar', 'augmented', 'batista'" in node.describe_parameter("mode").additional_constraints
+        assert node.describe_parameter("reliability").read_only
+        node.destroy_node()
+    finally:
+        h.close()
