@@ -8,8 +8,13 @@ import time
 
 import numpy as np
 import pytest
+import rclpy
 from processes import Process, cli
+from rclpy.context import Context
+from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data
 from ros_harness import IMU_TOPIC, REFERENCE_TOPIC, write_test_bag
+from sensor_msgs.msg import Imu
 
 from uav_attitude_est import estimate
 from uav_attitude_est.bag.io import iter_raw, read_imu, read_quaternions, read_vectors, topic_types
@@ -116,3 +121,29 @@ def test_record_duration_and_sim_time_from_play_clock(bag, tmp_path):
     assert short.popen.wait(30) == 0  # stops by itself
     short.stop()
     assert "never appeared: /nothing" in short.output
+
+
+def test_record_matches_a_best_effort_publisher(tmp_path):
+    """auto reliability: a sensor-data (best effort) publisher is recorded (a reliable reader would not match it)."""
+    context = Context()
+    rclpy.init(context=context)
+    try:
+        node = Node("best_effort_driver", context=context)
+        publisher = node.create_publisher(Imu, "/driver/imu", qos_profile_sensor_data)
+        recorder = Process(cli("record", str(tmp_path / "rec"), "/driver/imu"))
+        deadline = time.monotonic() + 30
+        while publisher.get_subscription_count() < 1 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert publisher.get_subscription_count() == 1, recorder.output
+        for i in range(50):
+            msg = Imu()
+            msg.header.stamp.sec = i
+            publisher.publish(msg)
+            time.sleep(0.01)
+        time.sleep(0.5)
+        assert recorder.stop() == 0
+        assert "recording /driver/imu (sensor_msgs/msg/Imu, best_effort)" in recorder.output
+        assert len(list(iter_raw(tmp_path / "rec", ["/driver/imu"]))) >= 45  # best effort on loopback
+        node.destroy_node()
+    finally:
+        rclpy.shutdown(context=context)

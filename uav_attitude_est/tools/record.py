@@ -31,7 +31,12 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("out_bag", help="bag directory to create (must not exist)")
     parser.add_argument("topics", nargs="+", help="absolute topic names to record")
     parser.add_argument("--duration", type=float, help="stop after this many seconds (wall clock)")
-    parser.add_argument("--reliability", choices=("reliable", "best_effort"), default="reliable")
+    parser.add_argument(
+        "--reliability",
+        choices=("auto", "reliable", "best_effort"),
+        default="auto",
+        help="subscription QoS; auto: best effort if a publisher of the topic is, else reliable",
+    )
     parser.add_argument("--depth", type=int, default=1000, help="subscription QoS history depth")
     parser.add_argument("--storage", choices=sorted(STORAGES), default="mcap")
     parser.add_argument("--use-sim-time", action="store_true", help="stamp receive times from /clock")
@@ -40,10 +45,11 @@ def configure(parser: argparse.ArgumentParser) -> None:
 class Recorder(Node):
     """Subscribes (raw) to each wanted topic once its type is known; writes every message it receives."""
 
-    def __init__(self, writer: BagWriter, topics: list[str], qos: QoSProfile, use_sim_time: bool) -> None:
+    def __init__(self, writer: BagWriter, topics: list[str], reliability: str, depth: int, use_sim_time: bool) -> None:
         super().__init__(NODE_NAME, parameter_overrides=[Parameter("use_sim_time", value=use_sim_time)])
         self.writer = writer
-        self.qos = qos
+        self.reliability = reliability
+        self.depth = depth
         self.pending = list(topics)
         self.counts: dict[str, int] = {}
         self.subscribe_new()
@@ -55,13 +61,22 @@ class Recorder(Node):
         graph = dict(self.get_topic_names_and_types())
         for topic in [t for t in self.pending if t in graph]:
             msgtype = graph[topic][0]
-            self.create_subscription(
-                message_class(msgtype), topic, self._writer_for(topic, msgtype), self.qos, raw=True
-            )
+            qos = self._qos(topic)
+            self.create_subscription(message_class(msgtype), topic, self._writer_for(topic, msgtype), qos, raw=True)
             self.writer.add_topic(topic, msgtype)
             self.counts[topic] = 0
             self.pending.remove(topic)
-            print(f"record: recording {topic} ({msgtype})", flush=True)
+            print(f"record: recording {topic} ({msgtype}, {qos.reliability.name.lower()})", flush=True)
+
+    def _qos(self, topic: str) -> QoSProfile:
+        """Reliable unless asked otherwise or (auto) a publisher offers only best effort: a reliable
+        subscription would not match it."""
+        reliability = self.reliability
+        if reliability == "auto":
+            offered = [info.qos_profile.reliability for info in self.get_publishers_info_by_topic(topic)]
+            reliability = "best_effort" if ReliabilityPolicy.BEST_EFFORT in offered else "reliable"
+        policy = ReliabilityPolicy.BEST_EFFORT if reliability == "best_effort" else ReliabilityPolicy.RELIABLE
+        return QoSProfile(depth=self.depth, reliability=policy)
 
     def _writer_for(self, topic: str, msgtype: str) -> Callable[[bytes], None]:
         def write(data: bytes) -> None:
@@ -75,10 +90,6 @@ def run(args: argparse.Namespace) -> int:
     stop = []
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda signum, frame: stop.append(signum))
-    qos = QoSProfile(
-        depth=args.depth,
-        reliability=ReliabilityPolicy.RELIABLE if args.reliability == "reliable" else ReliabilityPolicy.BEST_EFFORT,
-    )
     try:
         writer = BagWriter(args.out_bag, args.storage)
     except BagError as exc:
@@ -86,7 +97,7 @@ def run(args: argparse.Namespace) -> int:
         return 2
     rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
     try:
-        recorder = Recorder(writer, args.topics, qos, args.use_sim_time)
+        recorder = Recorder(writer, args.topics, args.reliability, args.depth, args.use_sim_time)
         deadline = None if args.duration is None else time.monotonic() + args.duration
         executor = SingleThreadedExecutor()
         executor.add_node(recorder)
