@@ -2,13 +2,16 @@
 # The main job on bundled data: a bag played into the running kf_estimator node, its outputs
 # recorded, the estimation error against the bag's ground truth printed.
 #
-#   bash scripts/demo.sh [BAG] [MODE] [RATE]     (default: bags/sim_D_flu batista 4)
+#   bash scripts/demo.sh [BAG] [MODE] [RATE]
+#   (default: bags/broad_01_undisturbed_slow_rotation_A batista 2: a real recording with motion-capture
+#   reference, 199 s played at 2x; faster rates can outrun the node on a 2-core machine, which the
+#   sample count check at the end reports)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/setup.sh
-BAG=${1:-bags/sim_D_flu}
+BAG=${1:-bags/broad_01_undisturbed_slow_rotation_A}
 MODE=${2:-batista}
-RATE=${3:-4}
+RATE=${3:-2}
 WORK=$(mktemp -d -t uav_attitude_est_demo.XXXXXX)
 OUT="$WORK/recorded"
 NODE_PID=""
@@ -56,3 +59,14 @@ NODE_PID=""
 echo "== estimation error of the live node's /attitude_est against /ground_truth/orientation"
 python -m uav_attitude_est evaluate "$OUT" --reference-bag "$BAG" --estimate-topics /attitude_est
 echo "(recorded bag: $OUT)"
+
+# No silent data loss: every IMU sample played must have come back as an estimate.
+python - "$BAG" "$OUT" <<'PY'
+import sys
+from uav_attitude_est.bag.io import read_imu, read_quaternions
+played = len(read_imu(sys.argv[1], "/imu/data_raw").t)
+estimated = len(read_quaternions(sys.argv[2], "/attitude_est")[0])
+if estimated != played:
+    sys.exit(f"== {played - estimated} of {played} IMU samples got no estimate: the node fell behind (try a lower RATE)")
+print(f"== every one of the {played} IMU samples played got an estimate")
+PY

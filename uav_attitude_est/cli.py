@@ -39,9 +39,7 @@ def main(argv: list[str] | None = None) -> int:
     # Find the command first, then let its module add its own arguments.
     if argv and argv[0] in COMMANDS:
         module = importlib.import_module(f"uav_attitude_est.tools.{COMMANDS[argv[0]][0]}")
-        command_parser = argparse.ArgumentParser(
-            prog=f"uav_attitude_est {argv[0]}", description=COMMANDS[argv[0]][1]
-        )
+        command_parser = argparse.ArgumentParser(prog=f"uav_attitude_est {argv[0]}", description=COMMANDS[argv[0]][1])
         module.configure(command_parser)
         args = command_parser.parse_args(argv[1:])
         return int(module.run(args) or 0)

@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from uav_attitude_est.core import augmented, batista, kinematics, scalar
-from uav_attitude_est.core.params import CommonParams, make_params, params_class
+from uav_attitude_est.core.params import STANDARD_GRAVITY, CommonParams, make_params, params_class
 
 _MODULES: dict[str, ModuleType] = {"scalar": scalar, "augmented": augmented, "batista": batista}
 _COV_SHAPE = {"scalar": (2, 2), "augmented": (2, 2, 2), "batista": (6, 6)}
@@ -133,6 +133,14 @@ class AttitudeFilter:
     @property
     def tilt_covariance(self) -> NDArray[np.float64]:
         return self._tilt_covariance.copy()
+
+
+def warm_up(mode: str) -> None:
+    """Compile the mode's per-sample step now (or load it from numba's cache), not on the first
+    real sample: a node calls this before it subscribes. Seconds the first time on a machine."""
+    f = AttitudeFilter(mode)
+    f.update(0.0, (0.0, 0.0, 0.0), (0.0, 0.0, STANDARD_GRAVITY))
+    f.update(0.01, (0.0, 0.0, 0.0), (0.0, 0.0, STANDARD_GRAVITY))
 
 
 def make_filter(mode: str = "batista", params: CommonParams | None = None, **values: Any) -> AttitudeFilter:

@@ -91,23 +91,35 @@ class CommonParams:
             _check(f, value)
 
 
+class ParameterError(ValueError):
+    """A refused parameter value: `parameter` names it, `value` is what was given, `requirement`
+    what is allowed. The message reads "parameter 'NAME' = VALUE: REQUIREMENT"."""
+
+    def __init__(self, parameter: str, value: Any, requirement: str) -> None:
+        super().__init__(f"parameter '{parameter}' = {value!r}: {requirement}")
+        self.parameter, self.value, self.requirement = parameter, value, requirement
+
+    def renamed(self, parameter: str) -> ParameterError:
+        """The same refusal under another name (e.g. the ROS name `batista.accel_noise`)."""
+        return ParameterError(parameter, self.value, self.requirement)
+
+
 def _check(f: dataclasses.Field, value: Any) -> None:
     meta = f.metadata
-    where = f"parameter '{f.name}' = {value!r}"
     if meta["choices"] is not None:
         if value not in meta["choices"]:
-            raise ValueError(f"{where}: must be one of {', '.join(map(repr, meta['choices']))}")
+            raise ParameterError(f.name, value, f"must be one of {', '.join(map(repr, meta['choices']))}")
         return
     values = value if meta["length"] is not None else (value,)
     if meta["length"] is not None and (not isinstance(value, tuple) or len(value) != meta["length"]):
-        raise ValueError(f"{where}: must be a list of {meta['length']} numbers [{meta['unit']}]")
+        raise ParameterError(f.name, value, f"must be a list of {meta['length']} numbers [{meta['unit']}]")
     for v in values:
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise ValueError(f"{where}: must be finite numbers [{meta['unit']}]")
+            raise ParameterError(f.name, value, f"must be finite numbers [{meta['unit']}]")
         low = meta["minimum"]
         if low is not None and (v <= low if meta["exclusive_minimum"] else v < low):
             relation = ">" if meta["exclusive_minimum"] else ">="
-            raise ValueError(f"{where}: must be {relation} {low:g} [{meta['unit']}]")
+            raise ParameterError(f.name, value, f"must be {relation} {low:g} [{meta['unit']}]")
 
 
 # Default tuning. scalar/augmented: a gyro-to-inclinometer crossover of sqrt(Q/R) = 0.32 rad/s
@@ -177,7 +189,7 @@ def params_class(mode: str) -> type[CommonParams]:
     try:
         return PARAMS_BY_MODE[mode]
     except KeyError:
-        raise ValueError(f"parameter 'mode' = {mode!r}: must be one of {', '.join(map(repr, MODES))}") from None
+        raise ParameterError("mode", mode, f"must be one of {', '.join(map(repr, MODES))}") from None
 
 
 def make_params(mode: str, **values: Any) -> CommonParams:

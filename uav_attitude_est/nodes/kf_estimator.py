@@ -15,7 +15,8 @@ from typing import Any
 from rclpy.node import Node
 from sensor_msgs.msg import Imu
 
-from uav_attitude_est.nodes.kf_handler import INPUT_TOPIC, OUTPUT_TOPICS, SPECS, KfConfig, KfHandler, kf_config, warm_up
+from uav_attitude_est.core.api import warm_up
+from uav_attitude_est.nodes.kf_handler import INPUT_TOPIC, OUTPUT_TOPICS, SPECS, KfConfig, KfHandler, kf_config
 from uav_attitude_est.nodes.ros_params import configure
 from uav_attitude_est.nodes.runtime import input_qos, run_node
 
@@ -29,7 +30,7 @@ class KfEstimator(Node):
     def __init__(self, **node_options: Any) -> None:
         super().__init__(NAME, **node_options)
         config, _ = configure(self, SPECS, kf_config, self._reconfigure)
-        warm_up(config.mode, config.params[config.mode])
+        warm_up(config.mode)
         self.handler = KfHandler(config)
         self._outputs = {
             topic: self.create_publisher(msg_type, topic, OUTPUT_QOS_DEPTH) for topic, msg_type in OUTPUT_TOPICS.items()

@@ -16,7 +16,7 @@ from geometry_msgs.msg import Quaternion, QuaternionStamped, Vector3, Vector3Sta
 from sensor_msgs.msg import Imu
 
 from uav_attitude_est.bag.stamps import stamp_to_seconds
-from uav_attitude_est.core.api import AttitudeFilter, make_filter
+from uav_attitude_est.core.api import AttitudeFilter, make_filter, warm_up
 from uav_attitude_est.core.params import CommonParams
 from uav_attitude_est.nodes.specs import (
     ParamSpec,
@@ -99,15 +99,6 @@ class KfOutputs:
         }
 
 
-def warm_up(mode: str, params: CommonParams) -> None:
-    """Run the mode's compiled step once on a throwaway filter.
-
-    The core's steps are compiled on first use (seconds, once per machine and core version); a
-    node warms up before subscribing so that its first real sample is not held up.
-    """
-    make_filter(mode, params).update(0.0, (0.0, 0.0, 0.0), (0.0, 0.0, params.gravity))
-
-
 def _vector3(x: float, y: float, z: float) -> Vector3:
     return Vector3(x=float(x), y=float(y), z=float(z))
 
@@ -125,7 +116,7 @@ class KfHandler:
         """Apply a new configuration; True when the mode changed (a new filter, state restarted)."""
         mode_changed = config.mode != self.config.mode
         if mode_changed:
-            warm_up(config.mode, config.params[config.mode])
+            warm_up(config.mode)
             self.filter = make_filter(config.mode, config.params[config.mode])
         elif config.params[config.mode] != self.config.params[self.config.mode]:
             self.filter.set_params(config.params[config.mode])

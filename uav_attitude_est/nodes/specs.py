@@ -22,6 +22,7 @@ from uav_attitude_est.core.params import (
     COMMON_FIELDS,
     MODES,
     CommonParams,
+    ParameterError,
     make_params,
     params_class,
     ros_parameter_name,
@@ -160,11 +161,8 @@ def filter_params(values: Mapping[str, Any]) -> dict[str, CommonParams]:
         fields = {f.name: values[ros_parameter_name(mode, f.name)] for f in dataclasses.fields(params_class(mode))}
         try:
             records[mode] = make_params(mode, **fields)
-        except ValueError as exc:
-            message = str(exc)
-            for name in fields:
-                message = message.replace(f"parameter '{name}'", f"parameter '{ros_parameter_name(mode, name)}'")
-            raise ValueError(message) from None
+        except ParameterError as exc:
+            raise exc.renamed(ros_parameter_name(mode, exc.parameter)) from None
     return records
 
 
