@@ -2,7 +2,9 @@
 
 Every function here is compiled with numba (`njit`, cached on disk) and works on small float64
 arrays in place, so a filter step allocates nothing. Set `NUMBA_DISABLE_JIT=1` to run them as
-plain Python (for debugging).
+plain Python (for debugging). Each filter module repeats the same short `run_batch` loop over
+its own `step` and `read`: numba does not cache a compiled loop that takes the step function as an
+argument, and recompiling it in every process would cost seconds.
 
 Discretization, common to all filters (see each filter for its covariance):
 - Sample k carries the stamp t_k, the gyro rate w_k and the specific force a_k measured at t_k.
