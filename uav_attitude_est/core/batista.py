@@ -55,6 +55,31 @@ def _skew(v):
 
 
 @njit
+def _matmul(a, b):
+    """a @ b for the small matrices here: plain loops, which compiled beat a BLAS call at this size."""
+    out = np.zeros((a.shape[0], b.shape[1]))
+    for i in range(a.shape[0]):
+        for k in range(a.shape[1]):
+            a_ik = a[i, k]
+            for j in range(b.shape[1]):
+                out[i, j] += a_ik * b[k, j]
+    return out
+
+
+@njit
+def _matmul_transposed(a, b):
+    """a @ b.T, plain loops."""
+    out = np.zeros((a.shape[0], b.shape[0]))
+    for i in range(a.shape[0]):
+        for j in range(b.shape[0]):
+            total = 0.0
+            for k in range(a.shape[1]):
+                total += a[i, k] * b[j, k]
+            out[i, j] = total
+    return out
+
+
+@njit
 def _inverse_3x3(m):
     """Inverse of a 3x3 matrix by its adjugate (the innovation covariance, well conditioned)."""
     inv = np.empty((3, 3))
@@ -90,20 +115,23 @@ def step(x, cov, memo, p, t, gyro, accel):
     transition = np.eye(6)
     rotation, integral = transition[0:3, 0:3], np.empty((3, 3))
     km.rotation_and_integral(memo[km.W_MEAN], dt, rotation, integral)
-    transition[0:3, 3:6] = -integral @ _skew(memo[km.A_MEAN])
-    x[:] = transition @ x
+    transition[0:3, 3:6] = -_matmul(integral, _skew(memo[km.A_MEAN]))
+    x[:] = _matmul(transition, x.reshape(6, 1)).ravel()
     sigma = np.zeros((6, 6))
     for i in range(3):
         sigma[i, i], sigma[3 + i, 3 + i] = p[SIGMA_GRAVITY], p[SIGMA_BIAS]
-    predicted = transition @ cov @ transition.T + (transition @ sigma @ transition.T + sigma) * (0.5 * dt)
+    propagated = _matmul_transposed(_matmul(transition, cov), transition)
+    noise = _matmul_transposed(_matmul(transition, sigma), transition) + sigma
+    predicted = propagated + noise * (0.5 * dt)
     # Correction with y = a_k, C = [I3, 0], measurement variance Theta / dt
     measurement_variance = p[THETA] / dt
     innovation_cov = predicted[0:3, 0:3] + measurement_variance * np.eye(3)
-    gain = np.ascontiguousarray(predicted[:, 0:3]) @ _inverse_3x3(innovation_cov)
-    x += gain @ (a_now - x[0:3])
+    gain = _matmul(predicted[:, 0:3], _inverse_3x3(innovation_cov))
+    x += _matmul(gain, (a_now - x[0:3]).reshape(3, 1)).ravel()
     i_minus_kc = np.eye(6)
     i_minus_kc[:, 0:3] -= gain
-    updated = i_minus_kc @ predicted @ i_minus_kc.T + measurement_variance * (gain @ gain.T)
+    updated = _matmul_transposed(_matmul(i_minus_kc, predicted), i_minus_kc)
+    updated += measurement_variance * _matmul_transposed(gain, gain)
     cov[:, :] = 0.5 * (updated + updated.T)
     return status
 
@@ -120,7 +148,7 @@ def read(x, cov, p, out_roll_pitch, out_quaternion, out_bias, out_cov):
     if h2 > 0.0:
         jacobian[0, 1], jacobian[0, 2] = gz / h2, -gy / h2
         jacobian[1, 0], jacobian[1, 1], jacobian[1, 2] = -h / n2, gx * gy / (h * n2), gx * gz / (h * n2)
-    tilt_cov = jacobian @ np.ascontiguousarray(cov[0:3, 0:3]) @ jacobian.T
+    tilt_cov = _matmul_transposed(_matmul(jacobian, cov[0:3, 0:3]), jacobian)
     tilt_cov = 0.5 * (tilt_cov + tilt_cov.T)  # exactly symmetric, as a covariance message must be
     frd = p[km.P_FRD] != 0.0
     km.write_outputs(roll, pitch, x[3:6], tilt_cov, frd, out_roll_pitch, out_quaternion, out_bias, out_cov)

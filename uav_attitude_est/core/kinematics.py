@@ -76,15 +76,16 @@ def rotation_and_integral(rate, dt, rotation, integral):
     else:
         r1, r2 = math.sin(theta) / norm, (1.0 - math.cos(theta)) / (norm * norm)
         i1, i2 = (1.0 - math.cos(theta)) / (norm * norm), (theta - math.sin(theta)) / norm**3
-    k = np.zeros((3, 3))  # compiled code: a stack-like small temporary, no Python object
-    k[0, 1], k[0, 2], k[1, 2] = -uz, uy, -ux
-    k[1, 0], k[2, 0], k[2, 1] = uz, -uy, ux
-    k2 = k @ k
+    u = (ux, uy, uz)
+    squared_norm = norm * norm
     for i in range(3):
         for j in range(3):
             eye = 1.0 if i == j else 0.0
-            rotation[i, j] = eye + r1 * k[i, j] + r2 * k2[i, j]
-            integral[i, j] = dt * eye + i1 * k[i, j] + i2 * k2[i, j]
+            # K = S(u): K[i, j] = -e_ijk u_k;  K^2 = u u^T - |u|^2 I
+            k_ij = 0.0 if i == j else (u[3 - i - j] if (j - i) % 3 == 2 else -u[3 - i - j])
+            k2_ij = u[i] * u[j] - squared_norm * eye
+            rotation[i, j] = eye + r1 * k_ij + r2 * k2_ij
+            integral[i, j] = dt * eye + i1 * k_ij + i2 * k2_ij
 
 
 @njit
