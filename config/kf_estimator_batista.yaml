@@ -5,6 +5,7 @@ kf_estimator:
     mode: batista
     frame_id: world
     yaw_variance: 1000000.0
+    time_jump_reset: 1.0
     reliability: best_effort
     qos_depth: 5
     imu_frame: flu

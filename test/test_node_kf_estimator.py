@@ -183,3 +183,18 @@ def test_every_parameter_is_described():
         node.destroy_node()
     finally:
         h.close()
+
+
+def test_a_bag_played_again_restarts_the_filter(bag):
+    # `play` twice into a running node (or a simulation restarted): the stamps jump back by the whole
+    # bag. Without a restart every sample of the second pass would be refused; with it, the second
+    # pass gives exactly the first pass's estimates. A small step back is still refused.
+    from uav_attitude_est.nodes.kf_handler import KfHandler, kf_config
+
+    handler = KfHandler(kf_config({}))
+    messages = imu_messages(bag)
+    first = [handler.handle(m).attitude_est.quaternion for m in messages]
+    assert handler.handle(messages[-50]) is None and handler.refused == 1  # 0.5 s back: refused
+    second = [handler.handle(m).attitude_est.quaternion for m in messages]
+    assert handler.restarts == 1 and "filter restarted" in handler.last_restart
+    assert second == first

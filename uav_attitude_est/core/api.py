@@ -115,6 +115,11 @@ class AttitudeFilter:
         return bool(self.memo[kinematics.INITIALIZED])
 
     @property
+    def last_stamp(self) -> float | None:
+        """Stamp (s) of the last sample taken, None before the first."""
+        return float(self.memo[kinematics.T_PREV]) if self.initialized else None
+
+    @property
     def roll(self) -> float:
         return float(self._roll_pitch[0])
 

@@ -45,8 +45,10 @@ class KfEstimator(Node):
             self.get_logger().info(f"parameters of {config.mode!r} now {config.params[config.mode]}")
 
     def _on_imu(self, msg: Imu) -> None:
-        refused = self.handler.refused
+        refused, restarts = self.handler.refused, self.handler.restarts
         outputs = self.handler.handle(msg)
+        if self.handler.restarts != restarts:
+            self.get_logger().warning(self.handler.last_restart)
         if self.handler.refused != refused:
             self.get_logger().warning(
                 f"{self.handler.refused} IMU sample(s) refused so far; last: {self.handler.last_error}",

@@ -50,6 +50,15 @@ NODE_SPECS: list[ParamSpec] = [
         minimum=0.0,
         exclusive_minimum=True,
     ),
+    ParamSpec(
+        "time_jump_reset",
+        1.0,
+        "a stamp this much earlier than the last one (a bag played again, a simulation restarted) restarts "
+        "the filter from that sample; smaller steps back are refused and counted",
+        unit="s",
+        minimum=0.0,
+        exclusive_minimum=True,
+    ),
     *reliability_specs(),
 ]
 
@@ -64,6 +73,7 @@ class KfConfig:
     params: dict[str, CommonParams]  # the record of every mode; `params[mode]` runs
     frame_id: str
     yaw_variance: float
+    time_jump_reset: float
     reliability: str
     qos_depth: int
 
@@ -76,6 +86,7 @@ def kf_config(values: Mapping[str, Any]) -> KfConfig:
         params=filter_params(checked),
         frame_id=checked["frame_id"],
         yaw_variance=checked["yaw_variance"],
+        time_jump_reset=checked["time_jump_reset"],
         reliability=checked["reliability"],
         qos_depth=checked["qos_depth"],
     )
@@ -111,6 +122,8 @@ class KfHandler:
         self.filter: AttitudeFilter = make_filter(config.mode, config.params[config.mode])
         self.refused = 0  # samples the filter refused (non-finite, stamp not increasing)
         self.last_error = ""
+        self.restarts = 0  # filter restarts on a stamp jumping back by more than time_jump_reset
+        self.last_restart = ""
 
     def reconfigure(self, config: KfConfig) -> bool:
         """Apply a new configuration; True when the mode changed (a new filter, state restarted)."""
@@ -127,6 +140,11 @@ class KfHandler:
         """Outputs for one Imu message; None if the sample was refused (counted) or the filter is not ready."""
         w, a = msg.angular_velocity, msg.linear_acceleration
         t = stamp_to_seconds(msg.header.stamp.sec, msg.header.stamp.nanosec)
+        last = self.filter.last_stamp
+        if last is not None and last - t > self.config.time_jump_reset:
+            self.filter.reset()
+            self.restarts += 1
+            self.last_restart = f"stamp went back {last - t:.3f} s ({last:.3f} s -> {t:.3f} s): filter restarted"
         try:
             self.filter.update(t, (w.x, w.y, w.z), (a.x, a.y, a.z))
         except ValueError as exc:
