@@ -47,10 +47,5 @@ def main(argv: list[str] | None = None) -> int:
     return 2
 
 
-def console_entry(command: str) -> int:
-    """Entry point for the `uav_attitude_est_<command>` console scripts."""
-    return main([command, *sys.argv[1:]])
-
-
 if __name__ == "__main__":
     sys.exit(main())

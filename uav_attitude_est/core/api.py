@@ -2,12 +2,11 @@
 
 Both paths run the same compiled step of the mode's module (scalar.py, augmented.py,
 batista.py), so they give the same numbers. The state (`x`, `cov`, `memo`) is explicit, in
-preallocated arrays; a step allocates no Python objects.
+preallocated arrays; a step creates no Python objects.
 """
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 from types import ModuleType
 from typing import Any
@@ -231,8 +230,3 @@ def estimate(
         mode=mode,
         params=f.params,
     )
-
-
-def parameter_values(params: CommonParams) -> dict[str, Any]:
-    """Parameter record as a plain dict (lists for vectors), e.g. for YAML."""
-    return {k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(params).items()}

@@ -1,7 +1,8 @@
 """Compiled building blocks shared by the filters: inputs, rotations, outputs.
 
 Every function here is compiled with numba (`njit`, cached on disk) and works on small float64
-arrays in place, so a filter step allocates nothing. Set `NUMBA_DISABLE_JIT=1` to run them as
+arrays in place, allocating nothing (the per-axis filters' steps allocate nothing at all; the
+batista step still makes small temporary matrices, see BENCHMARKS.md). Set `NUMBA_DISABLE_JIT=1` to run them as
 plain Python (for debugging). Each filter module repeats the same short `run_batch` loop over
 its own `step` and `read`: numba does not cache a compiled loop that takes the step function as an
 argument, and recompiling it in every process would cost seconds.
@@ -28,15 +29,6 @@ NOT_ESTIMATED = np.full(3, np.nan)
 
 # Below this rotation angle (rad) over one step, series replace the closed forms (no 0/0).
 _SMALL_ANGLE = 1e-4
-
-
-@njit
-def imu_to_flu(v_imu, frd, out):
-    """FLU components of an IMU-frame vector (FRD: y and z negated, the 180 deg turn about x)."""
-    sign = -1.0 if frd else 1.0
-    out[0] = v_imu[0]
-    out[1] = sign * v_imu[1]
-    out[2] = sign * v_imu[2]
 
 
 @njit
