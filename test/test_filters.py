@@ -2,12 +2,12 @@
 
 import numpy as np
 import pytest
-from rotating_body import GRAVITY, rotating_body
 
 from uav_attitude_est import MODES, estimate, make_filter, make_params
 from uav_attitude_est.core import design
 from uav_attitude_est.core.inclinometer import roll_pitch_from_accel
 from uav_attitude_est.core.rotations import inclination_error, tilt_quaternion
+from uav_attitude_est.sim.rotating_body import GRAVITY, rotating_body
 
 GYRO_BIAS = (0.02, -0.03, 0.01)  # rad/s, about 1-2 deg/s
 
@@ -20,8 +20,8 @@ def _rms(x):
 def test_same_motion_at_100_200_1000_hz_gives_the_same_estimates(mode):
     # Noise-free sensors with a gyro bias, turning about all axes at up to 1.3 rad/s; compared on
     # the 100 Hz stamps. Applying each gyro sample to the whole interval before it (the wrong
-    # half) shows up as 0.17 deg here (measured, batista); the trapezoidal, exactly rotated
-    # discretization gives 0.003 deg.
+    # half, the same as timing the gyro half a sample late) shows up as 0.09-0.17 deg here; the
+    # trapezoidal, exactly rotated discretization gives under 0.006 deg (benchmarks/filter_figures.py).
     by_rate = {}
     for rate in (100, 200, 1000):
         rec = rotating_body(rate, 20.0, GYRO_BIAS, speed=3.0)

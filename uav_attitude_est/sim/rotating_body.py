@@ -1,4 +1,4 @@
-"""Test physics: an IMU turning about all three axes at a fixed point (no translation).
+"""An IMU turning about all three axes at a fixed point (no translation): exact rates and specific force.
 
 R = Rz(yaw) Ry(pitch) Rx(roll) with smooth analytic angles, so the body rates are exact:
 w = [roll' - yaw' sin(pitch), pitch' cos(roll) + yaw' cos(pitch) sin(roll),
@@ -26,10 +26,18 @@ class Recording:
 
 
 def rotating_body(
-    rate_hz: float, duration: float, gyro_bias=(0.0, 0.0, 0.0), amplitude: float = 0.4, speed: float = 1.0
+    rate_hz: float,
+    duration: float,
+    gyro_bias=(0.0, 0.0, 0.0),
+    amplitude: float = 0.4,
+    speed: float = 1.0,
+    time_offset: float = 0.0,
 ) -> Recording:
-    """Samples at `rate_hz` for `duration` s; `speed` scales every angular frequency (and rate)."""
+    """Samples at `rate_hz` for `duration` s; `speed` scales every angular frequency (and rate).
+    `time_offset` (s) evaluates the motion that much later than the sample stamps `t`."""
     t = np.arange(round(duration * rate_hz) + 1) / rate_hz
+    stamps = t
+    t = t + time_offset
     s = speed
     roll, roll_rate = amplitude * np.sin(0.7 * s * t), amplitude * 0.7 * s * np.cos(0.7 * s * t)
     pitch = 0.75 * amplitude * np.sin(0.5 * s * t + 1.0)
@@ -45,4 +53,4 @@ def rotating_body(
         axis=-1,
     )
     accel = rotation.inv().apply([0.0, 0.0, GRAVITY])
-    return Recording(t, omega + np.asarray(gyro_bias), accel, rotation.as_quat(), roll, pitch)
+    return Recording(stamps, omega + np.asarray(gyro_bias), accel, rotation.as_quat(), roll, pitch)
