@@ -118,7 +118,7 @@ def test_covariance_stays_symmetric_positive_definite_over_a_million_steps(mode)
         gyro = rng.normal(0, 0.5, (chunk, 3))
         accel = np.array([0.0, 0.0, GRAVITY]) + rng.normal(0, 2.0, (chunk, 3))
         out = [np.empty((chunk, 2)), np.empty((chunk, 4)), np.empty((chunk, 3)), np.empty((chunk, 2, 2))]
-        index, _ = f._module.run_batch(f.x, f.cov, f.memo, f._p, t, gyro, accel, *out)
+        index, _ = f._module.run_batch(f.x, f.cov, f.memo, f.work, f._p, t, gyro, accel, *out)
         assert index == -1
         tilt = out[3]
         np.testing.assert_array_equal(tilt, np.swapaxes(tilt, 1, 2))

@@ -1,7 +1,7 @@
 """One interface to the three filters: per sample (`AttitudeFilter.update`) and in batch (`estimate`).
 
 Both paths run the same compiled step of the mode's module (scalar.py, augmented.py,
-batista.py), so they give the same numbers. The state (`x`, `cov`, `memo`) is explicit, in
+batista.py), so they give the same numbers. The state (`x`, `cov`, `memo`; scratch `work`) is explicit, in
 preallocated arrays; a step creates no Python objects.
 """
 
@@ -53,6 +53,7 @@ class AttitudeFilter:
         self.x = np.zeros(self._module.STATE_SIZE)
         self.cov = np.zeros(_COV_SHAPE[mode])
         self.memo = np.zeros(kinematics.MEMO_SIZE)
+        self.work = np.zeros(self._module.WORK_SHAPE)  # scratch of a step
         self._roll_pitch = np.full(2, np.nan)
         self._quaternion = np.full(4, np.nan)
         self._gyro_bias = np.full(3, np.nan)
@@ -61,7 +62,7 @@ class AttitudeFilter:
     def update(self, t: float, gyro: ArrayLike, accel: ArrayLike) -> None:
         gyro = np.asarray(gyro, dtype=float)
         accel = np.asarray(accel, dtype=float)
-        status = self._module.step(self.x, self.cov, self.memo, self._p, float(t), gyro, accel)
+        status = self._module.step(self.x, self.cov, self.memo, self.work, self._p, float(t), gyro, accel)
         if status < 0:
             raise ValueError(f"IMU sample at t = {t!r} s refused: {_REFUSED[status]}")
         self._read()
@@ -208,6 +209,7 @@ def estimate(
         f.x,
         f.cov,
         f.memo,
+        f.work,
         f._p,
         t[first:],
         gyro[first:],

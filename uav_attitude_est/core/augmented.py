@@ -23,6 +23,7 @@ from uav_attitude_est.core.kinematics import njit
 from uav_attitude_est.core.params import AugmentedParams
 
 QA_ROLL, QA_PITCH, QB_ROLL, QB_PITCH, R_ROLL, R_PITCH, P0_ANGLE, P0_BIAS = range(km.COMMON_SIZE, km.COMMON_SIZE + 8)
+WORK_SHAPE = (0,)  # no scratch needed
 STATE_SIZE = 4  # roll, pitch, x-gyro bias, y-gyro bias (FLU)
 
 
@@ -44,7 +45,7 @@ def set_state(x: np.ndarray, roll: float, pitch: float, gyro_bias: np.ndarray, a
 
 
 @njit
-def step(x, cov, memo, p, t, gyro, accel):
+def step(x, cov, memo, work, p, t, gyro, accel):
     """One sample; `cov[axis]` is the 2x2 covariance of (angle, bias) of that axis."""
     status, dt = km.prepare_inputs(memo, p, t, gyro, accel)
     a_now = memo[km.A_NOW]
@@ -90,17 +91,19 @@ def step(x, cov, memo, p, t, gyro, accel):
 
 @njit
 def read(x, cov, p, out_roll_pitch, out_quaternion, out_bias, out_cov):
-    bias = np.array([x[2], x[3], np.nan])
-    tilt_cov = np.zeros((2, 2))
-    tilt_cov[0, 0], tilt_cov[1, 1] = cov[0, 0, 0], cov[1, 0, 0]
-    km.write_outputs(x[0], x[1], bias, tilt_cov, p[km.P_FRD] != 0.0, out_roll_pitch, out_quaternion, out_bias, out_cov)
+    # FLU values into the outputs first; write_outputs then only applies the frame's signs in place
+    out_bias[0], out_bias[1], out_bias[2] = x[2], x[3], np.nan
+    out_cov[0, 0], out_cov[1, 1] = cov[0, 0, 0], cov[1, 0, 0]
+    out_cov[0, 1] = out_cov[1, 0] = 0.0
+    frd = p[km.P_FRD] != 0.0
+    km.write_outputs(x[0], x[1], out_bias, out_cov, frd, out_roll_pitch, out_quaternion, out_bias, out_cov)
 
 
 @njit
-def run_batch(x, cov, memo, p, t, gyro, accel, out_roll_pitch, out_quaternion, out_bias, out_cov):
+def run_batch(x, cov, memo, work, p, t, gyro, accel, out_roll_pitch, out_quaternion, out_bias, out_cov):
     """`step` then `read` for every sample; returns (index, status) of the first refused one, or (-1, 0)."""
     for k in range(t.shape[0]):
-        status = step(x, cov, memo, p, t[k], gyro[k], accel[k])
+        status = step(x, cov, memo, work, p, t[k], gyro[k], accel[k])
         if status < 0:
             return k, status
         read(x, cov, p, out_roll_pitch[k], out_quaternion[k], out_bias[k], out_cov[k])

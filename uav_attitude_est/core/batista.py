@@ -49,40 +49,36 @@ def set_state(x: np.ndarray, roll: float, pitch: float, gyro_bias: np.ndarray, a
     x[3:6] = gyro_bias
 
 
-@njit
-def _skew(v):
-    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+# Scratch matrices of a step, preallocated by the caller (`work`): nothing is allocated per sample.
+TRANSITION, PRODUCT, PREDICTED, GAIN, SMALL = range(5)
+WORK_SHAPE = (5, 6, 6)
 
 
 @njit
-def _matmul(a, b):
-    """a @ b for the small matrices here: plain loops, which compiled beat a BLAS call at this size."""
-    out = np.zeros((a.shape[0], b.shape[1]))
+def _matmul_into(a, b, out):
+    """out = a @ b for the small matrices here (loops beat a BLAS call at this size); out must not alias a, b."""
     for i in range(a.shape[0]):
-        for k in range(a.shape[1]):
-            a_ik = a[i, k]
-            for j in range(b.shape[1]):
-                out[i, j] += a_ik * b[k, j]
-    return out
+        for j in range(b.shape[1]):
+            total = 0.0
+            for k in range(a.shape[1]):
+                total += a[i, k] * b[k, j]
+            out[i, j] = total
 
 
 @njit
-def _matmul_transposed(a, b):
-    """a @ b.T, plain loops."""
-    out = np.zeros((a.shape[0], b.shape[0]))
+def _matmul_transposed_into(a, b, out):
+    """out = a @ b.T; out must not alias a or b."""
     for i in range(a.shape[0]):
         for j in range(b.shape[0]):
             total = 0.0
             for k in range(a.shape[1]):
                 total += a[i, k] * b[j, k]
             out[i, j] = total
-    return out
 
 
 @njit
-def _inverse_3x3(m):
+def _inverse_3x3_into(m, inv):
     """Inverse of a 3x3 matrix by its adjugate (the innovation covariance, well conditioned)."""
-    inv = np.empty((3, 3))
     inv[0, 0] = m[1, 1] * m[2, 2] - m[1, 2] * m[2, 1]
     inv[0, 1] = m[0, 2] * m[2, 1] - m[0, 1] * m[2, 2]
     inv[0, 2] = m[0, 1] * m[1, 2] - m[0, 2] * m[1, 1]
@@ -93,11 +89,13 @@ def _inverse_3x3(m):
     inv[2, 1] = m[0, 1] * m[2, 0] - m[0, 0] * m[2, 1]
     inv[2, 2] = m[0, 0] * m[1, 1] - m[0, 1] * m[1, 0]
     det = m[0, 0] * inv[0, 0] + m[0, 1] * inv[1, 0] + m[0, 2] * inv[2, 0]
-    return inv / det
+    for i in range(3):
+        for j in range(3):
+            inv[i, j] /= det
 
 
 @njit
-def step(x, cov, memo, p, t, gyro, accel):
+def step(x, cov, memo, work, p, t, gyro, accel):
     """One sample; returns a kinematics status code (negative: refused, state unchanged)."""
     status, dt = km.prepare_inputs(memo, p, t, gyro, accel)
     a_now = memo[km.A_NOW]
@@ -111,28 +109,68 @@ def step(x, cov, memo, p, t, gyro, accel):
             cov[i, i], cov[3 + i, 3 + i] = p[P0_GRAVITY], p[P0_BIAS]
     if status != km.UPDATED:
         return status
-    # F = exp(A dt), eq. (26) with A held over the interval
-    transition = np.eye(6)
-    rotation, integral = transition[0:3, 0:3], np.empty((3, 3))
-    km.rotation_and_integral(memo[km.W_MEAN], dt, rotation, integral)
-    transition[0:3, 3:6] = -_matmul(integral, _skew(memo[km.A_MEAN]))
-    x[:] = _matmul(transition, x.reshape(6, 1)).ravel()
-    sigma = np.zeros((6, 6))
+    transition, product, predicted, gain = work[TRANSITION], work[PRODUCT], work[PREDICTED], work[GAIN, :, 0:3]
+    integral, skew_y, inverse = work[SMALL, 0:3, 0:3], work[SMALL, 3:6, 3:6], work[SMALL, 0:3, 3:6]
+    # F = exp(A dt) = [[R, -J S(y)], [0, I]]: eq. (26) with A held over the interval
+    transition[:, :] = 0.0
+    for i in range(3, 6):
+        transition[i, i] = 1.0
+    km.rotation_and_integral(memo[km.W_MEAN], dt, transition[0:3, 0:3], integral)
+    y = memo[km.A_MEAN]
+    skew_y[0, 0], skew_y[0, 1], skew_y[0, 2] = 0.0, -y[2], y[1]
+    skew_y[1, 0], skew_y[1, 1], skew_y[1, 2] = y[2], 0.0, -y[0]
+    skew_y[2, 0], skew_y[2, 1], skew_y[2, 2] = -y[1], y[0], 0.0
+    _matmul_into(integral, skew_y, transition[0:3, 3:6])
     for i in range(3):
-        sigma[i, i], sigma[3 + i, 3 + i] = p[SIGMA_GRAVITY], p[SIGMA_BIAS]
-    propagated = _matmul_transposed(_matmul(transition, cov), transition)
-    noise = _matmul_transposed(_matmul(transition, sigma), transition) + sigma
-    predicted = propagated + noise * (0.5 * dt)
+        for j in range(3, 6):
+            transition[i, j] = -transition[i, j]
+    # x <- F x (the bias rows of F are the identity)
+    x1 = work[GAIN, 0, 3:6]  # scratch, before the gain is computed
+    for i in range(3):
+        total = 0.0
+        for j in range(6):
+            total += transition[i, j] * x[j]
+        x1[i] = total
+    x[0:3] = x1
+    # P- = F P F^T + (F Sigma F^T + Sigma) dt / 2, Sigma = diag(sigma_g I3, sigma_b I3)
+    _matmul_into(transition, cov, product)
+    _matmul_transposed_into(product, transition, predicted)
+    sigma_g, sigma_b = p[SIGMA_GRAVITY], p[SIGMA_BIAS]
+    for i in range(6):
+        for j in range(6):
+            total = 0.0
+            for k in range(6):
+                total += transition[i, k] * (sigma_g if k < 3 else sigma_b) * transition[j, k]
+            if i == j:
+                total += sigma_g if i < 3 else sigma_b
+            predicted[i, j] += 0.5 * dt * total
     # Correction with y = a_k, C = [I3, 0], measurement variance Theta / dt
     measurement_variance = p[THETA] / dt
-    innovation_cov = predicted[0:3, 0:3] + measurement_variance * np.eye(3)
-    gain = _matmul(predicted[:, 0:3], _inverse_3x3(innovation_cov))
-    x += _matmul(gain, (a_now - x[0:3]).reshape(3, 1)).ravel()
-    i_minus_kc = np.eye(6)
-    i_minus_kc[:, 0:3] -= gain
-    updated = _matmul_transposed(_matmul(i_minus_kc, predicted), i_minus_kc)
-    updated += measurement_variance * _matmul_transposed(gain, gain)
-    cov[:, :] = 0.5 * (updated + updated.T)
+    innovation_cov = product[0:3, 0:3]  # scratch
+    for i in range(3):
+        for j in range(3):
+            innovation_cov[i, j] = predicted[i, j] + (measurement_variance if i == j else 0.0)
+    _inverse_3x3_into(innovation_cov, inverse)
+    _matmul_into(predicted[:, 0:3], inverse, gain)
+    r0, r1, r2 = a_now[0] - x[0], a_now[1] - x[1], a_now[2] - x[2]
+    for i in range(6):
+        x[i] += gain[i, 0] * r0 + gain[i, 1] * r1 + gain[i, 2] * r2
+    # Joseph form: P = (I - K C) P- (I - K C)^T + (Theta / dt) K K^T, then exactly symmetric
+    i_minus_kc = transition  # F is no longer needed
+    i_minus_kc[:, :] = 0.0
+    for i in range(6):
+        i_minus_kc[i, i] = 1.0
+        for j in range(3):
+            i_minus_kc[i, j] -= gain[i, j]
+    _matmul_into(i_minus_kc, predicted, product)
+    _matmul_transposed_into(product, i_minus_kc, cov)
+    for i in range(6):
+        for j in range(i, 6):
+            value = 0.5 * (cov[i, j] + cov[j, i])
+            value += measurement_variance * (
+                gain[i, 0] * gain[j, 0] + gain[i, 1] * gain[j, 1] + gain[i, 2] * gain[j, 2]
+            )
+            cov[i, j] = cov[j, i] = value
     return status
 
 
@@ -144,21 +182,31 @@ def read(x, cov, p, out_roll_pitch, out_quaternion, out_bias, out_cov):
     h2 = gy * gy + gz * gz
     h = math.sqrt(h2)
     n2 = gx * gx + h2
-    jacobian = np.zeros((2, 3))
     if h2 > 0.0:
-        jacobian[0, 1], jacobian[0, 2] = gz / h2, -gy / h2
-        jacobian[1, 0], jacobian[1, 1], jacobian[1, 2] = -h / n2, gx * gy / (h * n2), gx * gz / (h * n2)
-    tilt_cov = _matmul_transposed(_matmul(jacobian, cov[0:3, 0:3]), jacobian)
-    tilt_cov = 0.5 * (tilt_cov + tilt_cov.T)  # exactly symmetric, as a covariance message must be
+        j_roll = (0.0, gz / h2, -gy / h2)
+        j_pitch = (-h / n2, gx * gy / (h * n2), gx * gz / (h * n2))
+    else:
+        j_roll = j_pitch = (0.0, 0.0, 0.0)
+    t00 = t01 = t10 = t11 = 0.0
+    for i in range(3):
+        for k in range(3):
+            c = cov[i, k]
+            t00 += j_roll[i] * c * j_roll[k]
+            t01 += j_roll[i] * c * j_pitch[k]
+            t10 += j_pitch[i] * c * j_roll[k]
+            t11 += j_pitch[i] * c * j_pitch[k]
+    # into out_cov, exactly symmetric; write_outputs then only applies the frame's signs in place
+    out_cov[0, 0], out_cov[1, 1] = t00, t11
+    out_cov[0, 1] = out_cov[1, 0] = 0.5 * (t01 + t10)
     frd = p[km.P_FRD] != 0.0
-    km.write_outputs(roll, pitch, x[3:6], tilt_cov, frd, out_roll_pitch, out_quaternion, out_bias, out_cov)
+    km.write_outputs(roll, pitch, x[3:6], out_cov, frd, out_roll_pitch, out_quaternion, out_bias, out_cov)
 
 
 @njit
-def run_batch(x, cov, memo, p, t, gyro, accel, out_roll_pitch, out_quaternion, out_bias, out_cov):
+def run_batch(x, cov, memo, work, p, t, gyro, accel, out_roll_pitch, out_quaternion, out_bias, out_cov):
     """`step` then `read` for every sample; returns (index, status) of the first refused one, or (-1, 0)."""
     for k in range(t.shape[0]):
-        status = step(x, cov, memo, p, t[k], gyro[k], accel[k])
+        status = step(x, cov, memo, work, p, t[k], gyro[k], accel[k])
         if status < 0:
             return k, status
         read(x, cov, p, out_roll_pitch[k], out_quaternion[k], out_bias[k], out_cov[k])

@@ -1,8 +1,8 @@
 """Compiled building blocks shared by the filters: inputs, rotations, outputs.
 
 Every function here is compiled with numba (`njit`, cached on disk) and works on small float64
-arrays in place, allocating nothing (the per-axis filters' steps allocate nothing at all; the
-batista step still makes small temporary matrices, see BENCHMARKS.md). Set `NUMBA_DISABLE_JIT=1` to run them as
+arrays in place, allocating nothing (batista's scratch matrices are preallocated with the filter,
+its `work` array). Set `NUMBA_DISABLE_JIT=1` to run them as
 plain Python (for debugging). Each filter module repeats the same short `run_batch` loop over
 its own `step` and `read`: numba does not cache a compiled loop that takes the step function as an
 argument, and recompiling it in every process would cost seconds.

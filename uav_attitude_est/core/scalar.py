@@ -26,6 +26,7 @@ from uav_attitude_est.core.params import ScalarParams
 
 # The mode's own parameters, after the common head of the parameter vector.
 Q_ROLL, Q_PITCH, R_ROLL, R_PITCH, P0 = range(km.COMMON_SIZE, km.COMMON_SIZE + 5)
+WORK_SHAPE = (0,)  # no scratch needed
 STATE_SIZE = 2  # roll, pitch (FLU)
 
 
@@ -39,7 +40,7 @@ def set_state(x: np.ndarray, roll: float, pitch: float, gyro_bias: np.ndarray, a
 
 
 @njit
-def step(x, cov, memo, p, t, gyro, accel):
+def step(x, cov, memo, work, p, t, gyro, accel):
     """One sample; returns a kinematics status code (negative: refused, state unchanged)."""
     status, dt = km.prepare_inputs(memo, p, t, gyro, accel)
     a_now = memo[km.A_NOW]
@@ -76,10 +77,10 @@ def read(x, cov, p, out_roll_pitch, out_quaternion, out_bias, out_cov):
 
 
 @njit
-def run_batch(x, cov, memo, p, t, gyro, accel, out_roll_pitch, out_quaternion, out_bias, out_cov):
+def run_batch(x, cov, memo, work, p, t, gyro, accel, out_roll_pitch, out_quaternion, out_bias, out_cov):
     """`step` then `read` for every sample; returns (index, status) of the first refused one, or (-1, 0)."""
     for k in range(t.shape[0]):
-        status = step(x, cov, memo, p, t[k], gyro[k], accel[k])
+        status = step(x, cov, memo, work, p, t[k], gyro[k], accel[k])
         if status < 0:
             return k, status
         read(x, cov, p, out_roll_pitch[k], out_quaternion[k], out_bias[k], out_cov[k])
