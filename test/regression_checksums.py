@@ -1,0 +1,87 @@
+"""Checksums of the package's estimates on every bundled bag and mode (issue 7: a restructuring must not
+change a single bit). `python test/regression_checksums.py --write` records them in
+test/data/regression_checksums.json; test_regression.py compares against that file."""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+RECORD = ROOT / "test" / "data" / "regression_checksums.json"
+MODES = ("scalar", "augmented", "batista")
+
+
+def bundled_bags() -> list[Path]:
+    return sorted(p for p in (ROOT / "bags").iterdir() if (p / "metadata.yaml").exists())
+
+
+def _digest(*arrays: np.ndarray) -> str:
+    h = hashlib.sha256()
+    for a in arrays:
+        h.update(np.ascontiguousarray(a, dtype=np.float64).tobytes())
+    return h.hexdigest()[:32]
+
+
+def estimate_checksums() -> dict[str, str]:
+    """sha256 of quaternion, roll, pitch, gyro_bias, tilt_covariance of `estimate()` per bag and mode."""
+    from uav_attitude_est import estimate
+    from uav_attitude_est.bag.io import read_imu
+
+    out = {}
+    for bag in bundled_bags():
+        imu = read_imu(bag)
+        frame = "frd" if bag.name.endswith("_frd") else "flu"
+        for mode in MODES:
+            e = estimate(imu.t, imu.gyro, imu.accel, mode=mode, imu_frame=frame)
+            out[f"{bag.name}/{mode}"] = _digest(e.quaternion, e.roll, e.pitch, e.gyro_bias, e.tilt_covariance)
+    return out
+
+
+def replay_checksums(bags: list[Path]) -> dict[str, str]:
+    """sha256 of the serialized output messages (in bag order) that `replay` writes, per bag and mode."""
+    from uav_attitude_est.bag.io import iter_raw
+    from uav_attitude_est.cli import main
+
+    out = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for bag in bags:
+            for mode in MODES:
+                target = Path(tmp) / f"{bag.name}_{mode}"
+                args = [str(bag), str(target), "--mode", mode]
+                if bag.name.endswith("_frd"):
+                    params = Path(tmp) / "frd.yaml"
+                    params.write_text("/**:\n  ros__parameters:\n    imu_frame: frd\n")
+                    args += ["--params-file", str(params)]
+                if main(["replay", *args]) != 0:
+                    raise RuntimeError(f"replay of {bag} failed")
+                h = hashlib.sha256()
+                for raw in iter_raw(target):
+                    if raw.topic in ("/attitude_est", "/gyro_bias", "/imu/data", "/roll_pitch"):
+                        h.update(raw.topic.encode())
+                        h.update(raw.timestamp.to_bytes(8, "little"))
+                        h.update(raw.data)
+                out[f"{bag.name}/{mode}"] = h.hexdigest()[:32]
+    return out
+
+
+def replay_bags() -> list[Path]:
+    """The bags replayed (the small ones: each replay goes through rclpy per message)."""
+    return [p for p in bundled_bags() if p.name.startswith(("sim_D", "dfjimu", "justa"))]
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--write", action="store_true", help="record the checksums (only before a change)")
+    args = parser.parse_args()
+    record = {"estimate": estimate_checksums(), "replay": replay_checksums(replay_bags())}
+    text = json.dumps(record, indent=1, sort_keys=True) + "\n"
+    if args.write:
+        RECORD.write_text(text)
+    sys.stdout.write(text)
