@@ -45,8 +45,13 @@ def estimate_checksums() -> dict[str, str]:
 
 
 def replay_checksums(bags: list[Path]) -> dict[str, str]:
-    """sha256 of the serialized output messages (in bag order) that `replay` writes, per bag and mode."""
+    """sha256 of the output messages (in bag order) that `replay` writes, per bag and mode. Hashed as the
+    repr of the deserialized message (exact for floats), not as CDR bytes: rclpy leaves CDR padding
+    bytes uninitialised, so equal messages can serialize to different bytes."""
+    from rclpy.serialization import deserialize_message
+
     from uav_attitude_est.bag.io import iter_raw
+    from uav_attitude_est.bag.ros_types import message_class
     from uav_attitude_est.cli import main
 
     out = {}
@@ -66,7 +71,7 @@ def replay_checksums(bags: list[Path]) -> dict[str, str]:
                     if raw.topic in ("/attitude_est", "/gyro_bias", "/imu/data", "/roll_pitch"):
                         h.update(raw.topic.encode())
                         h.update(raw.timestamp.to_bytes(8, "little"))
-                        h.update(raw.data)
+                        h.update(repr(deserialize_message(raw.data, message_class(raw.msgtype))).encode())
                 out[f"{bag.name}/{mode}"] = h.hexdigest()[:32]
     return out
 
