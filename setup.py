@@ -29,7 +29,7 @@ setup(
             f"kf_estimator = {PACKAGE}.nodes.kf_estimator:main",
             f"inclinometer = {PACKAGE}.nodes.inclinometer:main",
             f"imu_characterizer = {PACKAGE}.nodes.imu_characterizer:main",
-            f"{PACKAGE} = {PACKAGE}.cli:main",
+            f"{PACKAGE} = {PACKAGE}.tools.cli:main",
         ],
     },
 )

@@ -17,7 +17,7 @@ import numpy as np
 
 from uav_attitude_est import MODES, estimate
 from uav_attitude_est.core.rotations import inclination_error
-from uav_attitude_est.datasets import load_broad
+from uav_attitude_est.data.datasets import load_broad
 
 
 def _wxyz_to_xyzw(q: np.ndarray) -> np.ndarray:

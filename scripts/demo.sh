@@ -63,7 +63,7 @@ echo "(recorded bag: $OUT)"
 # No silent data loss: every IMU sample played must have come back as an estimate.
 python - "$BAG" "$OUT" <<'PY'
 import sys
-from uav_attitude_est.bag.io import read_imu, read_quaternions
+from uav_attitude_est.data.bags import read_imu, read_quaternions
 played = len(read_imu(sys.argv[1], "/imu/data_raw").t)
 estimated = len(read_quaternions(sys.argv[2], "/attitude_est")[0])
 if estimated != played:

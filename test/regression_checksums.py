@@ -32,7 +32,7 @@ def _digest(*arrays: np.ndarray) -> str:
 def estimate_checksums() -> dict[str, str]:
     """sha256 of quaternion, roll, pitch, gyro_bias, tilt_covariance of `estimate()` per bag and mode."""
     from uav_attitude_est import estimate
-    from uav_attitude_est.bag.io import read_imu
+    from uav_attitude_est.data.bags import read_imu
 
     out = {}
     for bag in bundled_bags():
@@ -50,9 +50,9 @@ def replay_checksums(bags: list[Path]) -> dict[str, str]:
     bytes uninitialised, so equal messages can serialize to different bytes."""
     from rclpy.serialization import deserialize_message
 
-    from uav_attitude_est.bag.io import iter_raw
-    from uav_attitude_est.bag.ros_types import message_class
-    from uav_attitude_est.cli import main
+    from uav_attitude_est.data.bags import iter_raw
+    from uav_attitude_est.tools.cli import main
+    from uav_attitude_est.tools.ros_types import message_class
 
     out = {}
     with tempfile.TemporaryDirectory() as tmp:

@@ -20,8 +20,8 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import Imu
 
-from uav_attitude_est.bag.io import ImuSeries, iter_raw, write_bag
 from uav_attitude_est.core.rotations import FLU_FROM_FRD, quaternion_multiply
+from uav_attitude_est.data.bags import ImuSeries, iter_raw, write_bag
 from uav_attitude_est.sim.rotating_body import rotating_body
 
 IMU_TOPIC = "/imu/data_raw"

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from uav_attitude_est.bag import io
+from uav_attitude_est.data import bags as io
 
 
 def _series(n: int = 50, t0: float = 12.3) -> io.ImuSeries:

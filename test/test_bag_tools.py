@@ -17,8 +17,8 @@ from ros_harness import IMU_TOPIC, REFERENCE_TOPIC, write_test_bag
 from sensor_msgs.msg import Imu
 
 from uav_attitude_est import estimate
-from uav_attitude_est.bag.io import iter_raw, read_imu, read_quaternions, read_vectors, topic_types
 from uav_attitude_est.core.params import MODES
+from uav_attitude_est.data.bags import iter_raw, read_imu, read_quaternions, read_vectors, topic_types
 
 
 @pytest.fixture(scope="module")

@@ -15,9 +15,9 @@ from processes import Process, cli, executable
 from rclpy.serialization import deserialize_message
 from ros_harness import IMU_TOPIC, REFERENCE_TOPIC, write_test_bag
 
-from uav_attitude_est.bag.io import iter_raw, read_quaternions, read_vectors, topic_types
-from uav_attitude_est.bag.ros_types import message_class
 from uav_attitude_est.core.rotations import inclination_error
+from uav_attitude_est.data.bags import iter_raw, read_quaternions, read_vectors, topic_types
+from uav_attitude_est.tools.ros_types import message_class
 
 OUTPUTS = ["/attitude_est", "/gyro_bias", "/imu/data", "/roll_pitch"]
 

@@ -6,8 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from uav_attitude_est.bag.io import read_imu, read_quaternions, write_bag
-from uav_attitude_est.cli import main
+from uav_attitude_est.analysis.evaluation import Pairs, attitude_errors, pair_by_stamp, tilt_offset
 from uav_attitude_est.core.rotations import (
     FLU_FROM_FRD,
     quaternion_conjugate,
@@ -15,8 +14,9 @@ from uav_attitude_est.core.rotations import (
     roll_pitch_from_quaternion,
     tilt_quaternion,
 )
-from uav_attitude_est.evaluation import Pairs, attitude_errors, pair_by_stamp, tilt_offset
-from uav_attitude_est.groundtruth import IMU_TOPIC, REFERENCE_TOPIC, write_description
+from uav_attitude_est.data.bags import read_imu, read_quaternions, write_bag
+from uav_attitude_est.data.groundtruth import IMU_TOPIC, REFERENCE_TOPIC, write_description
+from uav_attitude_est.tools.cli import main
 
 BAGS = Path(__file__).resolve().parent.parent / "bags"
 

@@ -10,12 +10,12 @@ from ros_harness import Harness
 from sensor_msgs.msg import Imu
 from std_srvs.srv import Trigger
 
-from uav_attitude_est.bag.stamps import seconds_to_stamp
+from uav_attitude_est.core.stamps import seconds_to_stamp
 from uav_attitude_est.core.stats import ImuWindowStats, noise_parameters
+from uav_attitude_est.data.params_files import load_params_file
 from uav_attitude_est.nodes.imu_characterizer import ImuCharacterizer
 from uav_attitude_est.nodes.inclinometer import Inclinometer
 from uav_attitude_est.nodes.kf_estimator import KfEstimator
-from uav_attitude_est.nodes.specs import load_params_file
 
 RATE = 200.0
 

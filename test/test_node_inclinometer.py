@@ -8,8 +8,8 @@ from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
 from rclpy.parameter import Parameter
 from ros_harness import REFERENCE_TOPIC, Harness, imu_messages, write_test_bag
 
-from uav_attitude_est.bag.io import read_quaternions
 from uav_attitude_est.core.rotations import inclination_error, roll_pitch_from_quaternion
+from uav_attitude_est.data.bags import read_quaternions
 from uav_attitude_est.nodes.inclinometer import Inclinometer
 from uav_attitude_est.nodes.ros_params import StartupError
 

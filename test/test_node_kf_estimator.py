@@ -13,9 +13,9 @@ from ros_harness import REFERENCE_TOPIC, Harness, imu_messages, write_test_bag
 from sensor_msgs.msg import Imu
 
 from uav_attitude_est import estimate
-from uav_attitude_est.bag.io import read_imu, read_quaternions
 from uav_attitude_est.core.params import MODES
 from uav_attitude_est.core.rotations import inclination_error, roll_pitch_from_quaternion
+from uav_attitude_est.data.bags import read_imu, read_quaternions
 from uav_attitude_est.nodes.kf_estimator import KfEstimator
 from uav_attitude_est.nodes.kf_handler import DEFAULT_YAW_VARIANCE, SPECS
 from uav_attitude_est.nodes.ros_params import StartupError

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from uav_attitude_est.nodes.config_files import config_files
+from uav_attitude_est.tools.config_files import config_files
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = "uav_attitude_est"
@@ -98,7 +98,7 @@ def test_console_scripts():
 def test_config_files_are_the_generated_defaults():
     for name, text in config_files().items():
         assert (ROOT / "config" / name).read_text() == text, (
-            f"config/{name}: run python -m {PACKAGE}.nodes.config_files"
+            f"config/{name}: run python -m {PACKAGE}.tools.config_files"
         )
 
 

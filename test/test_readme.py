@@ -6,14 +6,14 @@ import dataclasses
 from pathlib import Path
 
 from uav_attitude_est.core.params import MODES, params_class, ros_parameter_name
-from uav_attitude_est.nodes.readme_tables import BLOCK, SPECS_BY_NODE, render
+from uav_attitude_est.tools.readme_tables import BLOCK, SPECS_BY_NODE, render
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 
 
 def test_readme_parameter_tables_are_current():
     text = README.read_text()
-    assert render(text) == text, "regenerate: python -m uav_attitude_est.nodes.readme_tables README.md"
+    assert render(text) == text, "regenerate: python -m uav_attitude_est.tools.readme_tables README.md"
     assert sorted(m.group(2) for m in BLOCK.finditer(text)) == sorted(SPECS_BY_NODE)
 
 

@@ -4,8 +4,8 @@ from pathlib import Path
 
 import pytest
 
-from uav_attitude_est.bag.io import read_imu, write_bag
-from uav_attitude_est.cli import main
+from uav_attitude_est.data.bags import read_imu, write_bag
+from uav_attitude_est.tools.cli import main
 
 BAGS = Path(__file__).resolve().parent.parent / "bags"
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"

@@ -10,10 +10,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from uav_attitude_est.bag.io import read_imu, read_quaternions, read_vectors
 from uav_attitude_est.core.rotations import quaternion_conjugate, quaternion_multiply, rotate_to_imu
 from uav_attitude_est.core.stats import ImuWindowStats
-from uav_attitude_est.groundtruth import GYRO_BIAS_TOPIC, REFERENCE_TOPIC, read_description
+from uav_attitude_est.data.bags import read_imu, read_quaternions, read_vectors
+from uav_attitude_est.data.groundtruth import GYRO_BIAS_TOPIC, REFERENCE_TOPIC, read_description
 from uav_attitude_est.sim.experiments import EXPERIMENTS, SENSORS_A, SENSORS_B, SENSORS_C, experiment
 from uav_attitude_est.sim.simulate import simulate
 
@@ -178,7 +178,7 @@ def test_inclinometer_variance_of_experiment_c_matches_section_1_4():
 
 
 def test_simulate_command_regenerates_the_bundled_bags(tmp_path, capsys):
-    from uav_attitude_est.cli import main
+    from uav_attitude_est.tools.cli import main
 
     out = tmp_path / "bags"
     assert main(["simulate", "A", "E", "--out", str(out), "--frame", "both", "--rate", "100", "--seed", "0"]) == 0

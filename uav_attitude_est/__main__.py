@@ -1,5 +1,5 @@
 import sys
 
-from uav_attitude_est.cli import main
+from uav_attitude_est.tools.cli import main
 
 sys.exit(main())

@@ -1,0 +1,4 @@
+"""The ROS 2 nodes: thin rclpy adapters of the core, a node per file with its message handler beside it.
+
+Layer rule (test/test_layers.py): may import `core` and rclpy; no rosbags, no matplotlib.
+"""

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from uav_attitude_est.core.stats import ImuWindowStats, noise_parameters
-from uav_attitude_est.nodes.specs import params_yaml
+from uav_attitude_est.data.params_files import params_yaml
 
 
 def _matrix(m: np.ndarray, scale: float = 1.0) -> str:

@@ -18,7 +18,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import Imu
 from std_srvs.srv import Trigger
 
-from uav_attitude_est.bag.stamps import stamp_to_seconds
+from uav_attitude_est.core.stamps import stamp_to_seconds
 from uav_attitude_est.core.stats import ImuWindowStats
 from uav_attitude_est.nodes.characterization import summary, write_params_file
 from uav_attitude_est.nodes.kf_handler import INPUT_TOPIC

@@ -15,9 +15,9 @@ from typing import Any
 from geometry_msgs.msg import Quaternion, QuaternionStamped, Vector3, Vector3Stamped
 from sensor_msgs.msg import Imu
 
-from uav_attitude_est.bag.stamps import stamp_to_seconds
 from uav_attitude_est.core.api import AttitudeFilter, make_filter, warm_up
 from uav_attitude_est.core.params import CommonParams
+from uav_attitude_est.core.stamps import stamp_to_seconds
 from uav_attitude_est.nodes.specs import (
     ParamSpec,
     check_all,

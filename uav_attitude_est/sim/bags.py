@@ -7,9 +7,9 @@ from pathlib import Path
 
 import numpy as np
 
-from uav_attitude_est.bag.compact import compress_bag
-from uav_attitude_est.bag.io import ImuSeries, write_bag
-from uav_attitude_est.groundtruth import (
+from uav_attitude_est.data.bags import ImuSeries, write_bag
+from uav_attitude_est.data.compact import compress_bag
+from uav_attitude_est.data.groundtruth import (
     GYRO_BIAS_TOPIC,
     IMU_FRAME_ID,
     IMU_TOPIC,

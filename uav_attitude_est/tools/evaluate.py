@@ -7,16 +7,16 @@ import json
 import sys
 from pathlib import Path
 
-from uav_attitude_est.bag.io import QUATERNION_STAMPED, BagError, read_imu, read_quaternions, topic_types
-from uav_attitude_est.evaluation import DEFAULT_TOLERANCE, attitude_errors, format_table, pair_by_stamp
-from uav_attitude_est.groundtruth import (
+from uav_attitude_est.analysis.evaluation import DEFAULT_TOLERANCE, attitude_errors, format_table, pair_by_stamp
+from uav_attitude_est.analysis.runs import RUNNABLE, add_param_argument, parse_param, run_mode
+from uav_attitude_est.data.bags import QUATERNION_STAMPED, BagError, read_imu, read_quaternions, topic_types
+from uav_attitude_est.data.groundtruth import (
     DESCRIPTION_FILE,
     IMU_TOPIC,
     REFERENCE_TOPIC,
     intervals_to_mask,
     read_description,
 )
-from uav_attitude_est.runs import RUNNABLE, add_param_argument, parse_param, run_mode
 
 
 def configure(parser: argparse.ArgumentParser) -> None:

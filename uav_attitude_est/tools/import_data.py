@@ -8,10 +8,16 @@ import sys
 import tempfile
 from pathlib import Path
 
-from uav_attitude_est.bag.compact import compress_bag
-from uav_attitude_est.bag.io import ImuSeries, write_bag
-from uav_attitude_est.datasets import Recording, frame_check, load_recording, reference_samples
-from uav_attitude_est.groundtruth import IMU_FRAME_ID, IMU_TOPIC, REFERENCE_TOPIC, mask_to_intervals, write_description
+from uav_attitude_est.data.bags import ImuSeries, write_bag
+from uav_attitude_est.data.compact import compress_bag
+from uav_attitude_est.data.datasets import Recording, frame_check, load_recording, reference_samples
+from uav_attitude_est.data.groundtruth import (
+    IMU_FRAME_ID,
+    IMU_TOPIC,
+    REFERENCE_TOPIC,
+    mask_to_intervals,
+    write_description,
+)
 
 
 def configure(parser: argparse.ArgumentParser) -> None:

@@ -16,8 +16,8 @@ import rclpy
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
-from uav_attitude_est.bag.io import BagError, iter_raw, topic_types
-from uav_attitude_est.bag.ros_types import message_class
+from uav_attitude_est.data.bags import BagError, iter_raw, topic_types
+from uav_attitude_est.tools.ros_types import message_class
 
 NODE_NAME = "uav_attitude_est_play"
 

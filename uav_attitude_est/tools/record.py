@@ -21,8 +21,8 @@ from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
-from uav_attitude_est.bag.io import STORAGES, BagError, BagWriter
-from uav_attitude_est.bag.ros_types import message_class
+from uav_attitude_est.data.bags import STORAGES, BagError, BagWriter
+from uav_attitude_est.tools.ros_types import message_class
 
 NODE_NAME = "uav_attitude_est_record"
 

@@ -16,11 +16,11 @@ from pathlib import Path
 from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import Imu
 
-from uav_attitude_est.bag.io import STORAGES, BagError, BagWriter, iter_raw, topic_types
-from uav_attitude_est.bag.ros_types import type_name
 from uav_attitude_est.core.params import MODES
+from uav_attitude_est.data.bags import STORAGES, BagError, BagWriter, iter_raw, topic_types
+from uav_attitude_est.data.params_files import load_params_file
 from uav_attitude_est.nodes.kf_handler import OUTPUT_TOPICS, KfHandler, kf_config
-from uav_attitude_est.nodes.specs import load_params_file
+from uav_attitude_est.tools.ros_types import type_name
 
 NODE_NAME = "kf_estimator"
 STORAGE_SUFFIXES = (".mcap", ".db3", ".zstd", ".lz4", ".db3-shm", ".db3-wal")

@@ -6,7 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from uav_attitude_est.bag.io import (
+from uav_attitude_est.analysis.runs import add_param_argument, parse_param
+from uav_attitude_est.data.bags import (
     QUATERNION_STAMPED,
     VECTOR3_STAMPED,
     BagError,
@@ -15,8 +16,7 @@ from uav_attitude_est.bag.io import (
     read_vectors,
     topic_types,
 )
-from uav_attitude_est.groundtruth import GYRO_BIAS_TOPIC, IMU_TOPIC, REFERENCE_TOPIC, read_description
-from uav_attitude_est.runs import add_param_argument, parse_param
+from uav_attitude_est.data.groundtruth import GYRO_BIAS_TOPIC, IMU_TOPIC, REFERENCE_TOPIC, read_description
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
@@ -40,8 +40,8 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from uav_attitude_est.analysis.report import ReportInput, make_report, window_statistics
     from uav_attitude_est.core.inclinometer import accel_bias_from_window
-    from uav_attitude_est.report import ReportInput, make_report, window_statistics
 
     try:
         info = read_description(args.bag)

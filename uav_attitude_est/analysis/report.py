@@ -28,14 +28,14 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from numpy.typing import NDArray  # noqa: E402
 
-from uav_attitude_est.bag.io import ImuSeries  # noqa: E402
+from uav_attitude_est.analysis.evaluation import attitude_errors, format_table, pair_by_stamp  # noqa: E402
+from uav_attitude_est.analysis.runs import ModeRun, params_for, run_mode  # noqa: E402
 from uav_attitude_est.core import design  # noqa: E402
 from uav_attitude_est.core.params import make_params  # noqa: E402
 from uav_attitude_est.core.rotations import inclination_error, roll_pitch_from_quaternion  # noqa: E402
 from uav_attitude_est.core.stats import ImuWindowStats  # noqa: E402
-from uav_attitude_est.evaluation import attitude_errors, format_table, pair_by_stamp  # noqa: E402
-from uav_attitude_est.groundtruth import intervals_to_mask  # noqa: E402
-from uav_attitude_est.runs import ModeRun, params_for, run_mode  # noqa: E402
+from uav_attitude_est.data.bags import ImuSeries  # noqa: E402
+from uav_attitude_est.data.groundtruth import intervals_to_mask  # noqa: E402
 
 MODES_PLOTTED = ("scalar", "augmented", "batista")
 SCALAR_RATIOS = (0.1, 1.0, 10.0, 100.0, 1000.0)  # R/Q, s^2 (the seed's "R/Q" ratios)

@@ -21,7 +21,7 @@ import numpy as np
 from rosbags.rosbag2 import Reader, ReaderError, StoragePlugin, Writer, WriterError
 from rosbags.typesys import Stores, get_typestore
 
-from uav_attitude_est.bag.stamps import seconds_to_nanoseconds, seconds_to_stamp, stamp_to_seconds
+from uav_attitude_est.core.stamps import seconds_to_nanoseconds, seconds_to_stamp, stamp_to_seconds
 
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 

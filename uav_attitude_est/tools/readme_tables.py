@@ -1,6 +1,6 @@
 """The README's parameter tables, generated from the parameter specs (and so from the core's records).
 
-    python -m uav_attitude_est.nodes.readme_tables README.md
+    python -m uav_attitude_est.tools.readme_tables README.md
 
 rewrites every block between `<!-- parameters: NODE -->` and `<!-- end parameters -->`; a test
 checks that the README holds what this generates.

@@ -1,6 +1,6 @@
 """Rewrite a bag as mcap with zstd chunk compression, optionally with custom metadata.
 
-A separate step after `bag.io.write_bag` (whose writer has no compression option): the bundled bags
+A separate step after `data.bags.write_bag` (whose writer has no compression option): the bundled bags
 are stored compressed (about 4x smaller; every rosbag2 mcap reader decompresses mcap chunks).
 `custom_data` goes into `metadata.yaml` (rosbag2's key/value strings), e.g. source and licence.
 """
@@ -13,7 +13,7 @@ from pathlib import Path
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
 
-from uav_attitude_est.bag.io import BagError
+from uav_attitude_est.data.bags import BagError
 
 STORAGE_SUFFIXES = (".mcap", ".db3", ".zstd")
 

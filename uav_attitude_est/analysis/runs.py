@@ -15,10 +15,10 @@ import yaml
 from numpy.typing import NDArray
 
 from uav_attitude_est import estimate
-from uav_attitude_est.bag.io import ImuSeries
 from uav_attitude_est.core.inclinometer import roll_pitch_from_accel
 from uav_attitude_est.core.params import COMMON_FIELDS, MODES
 from uav_attitude_est.core.rotations import tilt_quaternion
+from uav_attitude_est.data.bags import ImuSeries
 
 RUNNABLE = (*MODES, "inclinometer")
 

@@ -1,0 +1,60 @@
+"""The layers of the package import only what their `__init__` allows (DESIGN: core / data / sim /
+analysis / nodes / tools, each importing only the layers below it).
+
+Each layer's modules are imported in a fresh interpreter, and what that pulled into `sys.modules` is
+checked: a forbidden import anywhere below a module (also an indirect one) fails the test.
+"""
+
+from __future__ import annotations
+
+import json
+import pkgutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+PACKAGE_DIR = Path(__file__).resolve().parents[1] / "uav_attitude_est"
+
+# layer -> (layers of this package it may import, third-party packages it must not import)
+RULES = {
+    "core": ((), ("rclpy", "rosbags", "matplotlib")),  # (numba itself imports yaml)
+    "data": (("core",), ("rclpy", "matplotlib")),
+    "sim": (("core", "data"), ("rclpy", "matplotlib")),
+    "analysis": (("core", "data", "sim"), ("rclpy",)),
+    # nodes: params files (data.params_files) only, never the rosbags side of data
+    "nodes": (("core", "data"), ("rosbags", "matplotlib")),
+}
+
+PROBE = """
+import importlib, json, pkgutil, sys
+importlib.import_module(sys.argv[1])
+print(json.dumps(sorted(sys.modules)))
+"""
+
+
+def modules_of(layer: str) -> list[str]:
+    return [f"uav_attitude_est.{layer}.{m.name}" for m in pkgutil.iter_modules([str(PACKAGE_DIR / layer)])]
+
+
+def imported_by(module: str) -> list[str]:
+    out = subprocess.run([sys.executable, "-c", PROBE, module], capture_output=True, text=True, check=True).stdout
+    return json.loads(out)
+
+
+@pytest.mark.parametrize("layer", sorted(RULES))
+def test_a_layer_imports_only_what_it_may(layer: str) -> None:
+    allowed_layers, forbidden_packages = RULES[layer]
+    for module in modules_of(layer):
+        loaded = imported_by(module)
+        top = {name.split(".")[0] for name in loaded}
+        assert not top & set(forbidden_packages), f"{module} imports {sorted(top & set(forbidden_packages))}"
+        layers = {name.split(".")[1] for name in loaded if name.startswith("uav_attitude_est.")}
+        bad = layers - {layer, *allowed_layers}
+        assert not bad, f"{module} imports the layer(s) {sorted(bad)}"
+
+
+def test_every_subpackage_has_a_rule_or_is_the_command_line() -> None:
+    subpackages = {m.name for m in pkgutil.iter_modules([str(PACKAGE_DIR)]) if m.ispkg}
+    assert subpackages == {*RULES, "tools"}

@@ -1,0 +1,79 @@
+"""ROS params files (the rcl YAML format): write one for a node, read what one gives a node.
+
+Plain pyyaml, no rclpy: the nodes (characterizer output), `replay` and the config generator share it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+
+class _ParamsDumper(yaml.SafeDumper):
+    """Block mappings, inline lists, no anchors/aliases (the rcl params parser has none)."""
+
+    def ignore_aliases(self, data: Any) -> bool:
+        return True
+
+
+_ParamsDumper.add_representer(
+    list, lambda dumper, value: dumper.represent_sequence("tag:yaml.org,2002:seq", value, flow_style=True)
+)
+
+
+def nested(values: dict[str, Any]) -> dict[str, Any]:
+    """Dotted ROS parameter names as nested mappings (`batista.accel_noise` -> batista: {accel_noise})."""
+    tree: dict[str, Any] = {}
+    for name, value in values.items():
+        *parents, leaf = name.split(".")
+        node = tree
+        for parent in parents:
+            node = node.setdefault(parent, {})
+        node[leaf] = value
+    return tree
+
+
+def params_yaml(node_key: str, values: Mapping[str, Any]) -> str:
+    """A ROS params file for `node_key` ('/**' for every node) with these values (dotted names nested)."""
+    tree = {node_key: {"ros__parameters": nested(dict(values))}}
+    return yaml.dump(tree, Dumper=_ParamsDumper, sort_keys=False, default_flow_style=False)
+
+
+def _flatten(tree: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    flat: dict[str, Any] = {}
+    for key, value in tree.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            flat.update(_flatten(value, f"{name}."))
+        else:
+            flat[name] = value
+    return flat
+
+
+def load_params_file(path: str | Path, node_name: str) -> dict[str, Any]:
+    """Parameter values a ROS params file gives `node_name` (entries `/**`, `node_name`, `/node_name`).
+
+    Entries apply in file order, later ones overriding earlier ones; nested keys become dotted
+    names (`batista: {accel_noise: 0.1}` is `batista.accel_noise`).
+    """
+    try:
+        tree = yaml.safe_load(Path(path).read_text())
+    except (OSError, yaml.YAMLError) as exc:
+        raise ValueError(f"params file {str(path)!r}: cannot be read: {exc}") from None
+    if not isinstance(tree, Mapping):
+        raise ValueError(f"params file {str(path)!r}: expected a mapping of node names to 'ros__parameters'")
+    values: dict[str, Any] = {}
+    matched = False
+    for key, entry in tree.items():
+        if str(key).lstrip("/") not in ("**", node_name):
+            continue
+        if not isinstance(entry, Mapping) or not isinstance(entry.get("ros__parameters"), Mapping):
+            raise ValueError(f"params file {str(path)!r}: entry {key!r} has no 'ros__parameters' mapping")
+        values.update(_flatten(entry["ros__parameters"]))
+        matched = True
+    if not matched:
+        raise ValueError(f"params file {str(path)!r}: no entry for '/**' or {node_name!r} (has {list(tree)})")
+    return values
