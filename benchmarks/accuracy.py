@@ -1,0 +1,213 @@
+"""Inclination accuracy on every dataset in ../shared/datasets: every mode beside VQF, Fusion and ahrs.
+
+Run by hand (needs the shared datasets, and the peers: `pip install -r benchmarks/requirements.txt`):
+    python benchmarks/accuracy.py [--datasets ../shared/datasets] [--only broad,dfjimu] [--no-peers]
+                                  [--param mode.name=value ...] [--json results.json]
+Prints one table per dataset (BROAD: 6 trials; dfjimu: 9 trials x 2 IMUs; justa: 1 trial) with the
+mean, median and max over its recordings of the RMS inclination error (deg; BROAD's definition,
+heading removed: `rotations.inclination_error`), scored where the reference is finite and, for
+BROAD, inside the trial's `movement` mask; then the command that produced it. Every filter is
+causal except `offline VQF` (a forward-backward reference). Defaults unless `--param` is given.
+Peers that are not installed are left out, and said so. Peers need a fixed sample period: on the
+non-uniform justa recording they get its mean period (Fusion and ahrs are given each sample's dt).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shlex
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from uav_attitude_est import MODES, estimate
+from uav_attitude_est.core.rotations import inclination_error
+from uav_attitude_est.data.datasets import Recording, load_broad, load_dfjimu, load_justa
+
+DEFAULT_DATASETS = Path(__file__).resolve().parents[2] / "shared" / "datasets"
+DATASETS = ("broad", "dfjimu", "justa")
+# f(recording) -> (N, 4) quaternions x, y, z, w, IMU to a z-up world
+Filter = Callable[[Recording], np.ndarray]
+
+
+def load_datasets(root: Path, only: tuple[str, ...] = DATASETS) -> dict[str, list[Recording]]:
+    """The recordings of each dataset under `root` (dfjimu: each trial's two IMUs as two recordings)."""
+    found: dict[str, list[Recording]] = {}
+    if "broad" in only:
+        found["broad"] = [load_broad(p) for p in sorted((root / "broad" / "data_mat").glob("*.mat"))]
+    if "dfjimu" in only:
+        paths = sorted((root / "dfjimu" / "data").glob("*.mat"))
+        found["dfjimu"] = [load_dfjimu(p, sensor) for p in paths for sensor in (1, 2)]
+    if "justa" in only:
+        found["justa"] = [load_justa(p) for p in sorted((root / "justa").glob("*.mat"))]
+    empty = [name for name, recs in found.items() if not recs]
+    if empty:
+        raise SystemExit(f"no recordings of {empty} under {root}")
+    return found
+
+
+def scored_samples(rec: Recording) -> np.ndarray:
+    """Where the error counts: a finite reference, inside the movement mask if the dataset has one."""
+    ok = np.all(np.isfinite(rec.q_ref), axis=1)
+    return ok if rec.movement is None else ok & rec.movement
+
+
+def inclination_rmse_deg(q: np.ndarray, rec: Recording) -> float:
+    scored = scored_samples(rec)
+    return float(np.degrees(np.sqrt(np.mean(inclination_error(q[scored], rec.q_ref[scored]) ** 2))))
+
+
+def our_filters(params: dict[str, dict[str, object]] | None = None) -> dict[str, Filter]:
+    """Every mode through `estimate()`, with the package defaults unless `params[mode]` says otherwise."""
+    params = params or {}
+    return {
+        mode: (lambda rec, m=mode: estimate(rec.t, rec.gyro, rec.accel, mode=m, **params.get(m, {})).quaternion)
+        for mode in MODES
+    }
+
+
+def _xyzw(q_wxyz: np.ndarray) -> np.ndarray:
+    return np.ascontiguousarray(np.asarray(q_wxyz)[:, [1, 2, 3, 0]])
+
+
+def _period(rec: Recording) -> float:
+    return 1.0 / rec.rate_hz if rec.rate_hz else float(np.mean(np.diff(rec.t)))
+
+
+def _steps(rec: Recording) -> np.ndarray:
+    """dt of each sample (the first gets the mean period)."""
+    return np.concatenate([[_period(rec)], np.diff(rec.t)])
+
+
+def peer_filters() -> dict[str, Filter]:
+    """The peers at their default parameters: VQF 6D (causal and offline), Fusion, ahrs Madgwick/Mahony/EKF."""
+    peers: dict[str, Filter] = {}
+    try:
+        from vqf import VQF, offlineVQF
+
+        def run_vqf(rec: Recording) -> np.ndarray:
+            gyro, accel = np.ascontiguousarray(rec.gyro), np.ascontiguousarray(rec.accel)
+            return _xyzw(VQF(_period(rec)).updateBatch(gyro, accel)["quat6D"])
+
+        def run_offline_vqf(rec: Recording) -> np.ndarray:
+            gyro, accel = np.ascontiguousarray(rec.gyro), np.ascontiguousarray(rec.accel)
+            return _xyzw(offlineVQF(gyro, accel, None, _period(rec))["quat6D"])
+
+        peers["VQF"] = run_vqf
+        peers["offline VQF"] = run_offline_vqf
+    except ImportError:
+        print("(vqf not installed: left out)")
+    try:
+        import imufusion
+
+        def run_fusion(rec: Recording) -> np.ndarray:
+            ahrs = imufusion.Ahrs()
+            q = np.empty((len(rec.t), 4))
+            gyro_deg, accel_g = np.degrees(rec.gyro), rec.accel / 9.80665
+            for k, dt in enumerate(_steps(rec)):
+                ahrs.set_sample_period(dt)
+                ahrs.update_no_magnetometer(gyro_deg[k], accel_g[k])
+                q[k] = ahrs.get_quaternion()  # w, x, y, z
+            return _xyzw(q)
+
+        peers["Fusion"] = run_fusion
+    except ImportError:
+        print("(imufusion not installed: left out)")
+    try:
+        from ahrs.filters import EKF, Madgwick, Mahony
+
+        def ahrs_runner(cls: type, **kwargs: object) -> Filter:
+            def run(rec: Recording) -> np.ndarray:
+                f = cls(frequency=1.0 / _period(rec), **kwargs)
+                q = np.empty((len(rec.t), 4))
+                # ahrs's own start: the attitude of the first accelerometer sample (acc2q)
+                q[0] = cls(gyr=rec.gyro[:2], acc=rec.accel[:2], frequency=1.0 / _period(rec), **kwargs).Q[0]
+                update = f.update if cls is EKF else f.updateIMU
+                for k, dt in enumerate(_steps(rec)[1:], start=1):
+                    q[k] = update(q[k - 1], rec.gyro[k], rec.accel[k], dt=dt)
+                return _xyzw(q)
+
+            return run
+
+        peers["ahrs Madgwick"] = ahrs_runner(Madgwick)
+        peers["ahrs Mahony"] = ahrs_runner(Mahony)
+        peers["ahrs EKF"] = ahrs_runner(EKF)  # its default frame (NED) is the one that fits +g up readings
+    except ImportError:
+        print("(ahrs not installed: left out)")
+    return peers
+
+
+def run_all(
+    filters: dict[str, Filter], datasets: dict[str, list[Recording]]
+) -> tuple[dict[str, dict[str, dict[str, float]]], dict[str, float]]:
+    """RMS inclination error (deg) per dataset, filter and recording; and seconds per filter."""
+    errors: dict[str, dict[str, dict[str, float]]] = {}
+    seconds = dict.fromkeys(filters, 0.0)
+    for dataset, recs in datasets.items():
+        errors[dataset] = {name: {} for name in filters}
+        for rec in recs:
+            for name, run in filters.items():
+                start = time.perf_counter()
+                q = run(rec)
+                seconds[name] += time.perf_counter() - start
+                errors[dataset][name][rec.name] = inclination_rmse_deg(q, rec)
+    return errors, seconds
+
+
+def summary(per_recording: dict[str, float]) -> dict[str, float]:
+    values = np.array(list(per_recording.values()))
+    return {"mean": float(values.mean()), "median": float(np.median(values)), "max": float(values.max())}
+
+
+def print_tables(errors: dict[str, dict[str, dict[str, float]]], datasets: dict[str, list[Recording]]) -> None:
+    for dataset, by_filter in errors.items():
+        n = len(datasets[dataset])
+        print(f"\n{dataset} ({n} recordings): RMS inclination error (deg)")
+        print(f"{'filter':16s}{'mean':>8s}{'median':>8s}{'max':>8s}")
+        for name, per_recording in by_filter.items():
+            s = summary(per_recording)
+            print(f"{name:16s}{s['mean']:8.2f}{s['median']:8.2f}{s['max']:8.2f}")
+
+
+def parse_params(items: list[str]) -> dict[str, dict[str, object]]:
+    """`mode.name=value` items (value a Python literal) into per-mode keyword arguments."""
+    params: dict[str, dict[str, object]] = {m: {} for m in MODES}
+    for item in items:
+        key, value = item.split("=", 1)
+        mode, name = key.split(".", 1)
+        params[mode][name] = json.loads(value.replace("(", "[").replace(")", "]"))
+    return params
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--datasets", type=Path, default=DEFAULT_DATASETS)
+    parser.add_argument("--only", default=",".join(DATASETS), help="comma-separated datasets")
+    parser.add_argument("--param", action="append", default=[], help="mode.name=value, e.g. batista.accel_noise=0.1")
+    parser.add_argument("--no-peers", action="store_true")
+    parser.add_argument("--json", type=Path, help="write every recording's error here")
+    args = parser.parse_args()
+    datasets = load_datasets(args.datasets, tuple(args.only.split(",")))
+    filters = our_filters(parse_params(args.param))
+    filters.update({} if args.no_peers else peer_filters())
+    errors, seconds = run_all(filters, datasets)
+    print_tables(errors, datasets)
+    samples = sum(len(rec.t) for recs in datasets.values() for rec in recs)
+    print(
+        "\ntime per sample (us, first compile included): "
+        + ", ".join(f"{name} {1e6 * s / samples:.2f}" for name, s in seconds.items())
+    )
+    command = "python " + " ".join(shlex.quote(a) for a in sys.argv)
+    print(f"command: {command}")
+    if args.json:
+        summaries = {d: {f: summary(e) for f, e in by.items()} for d, by in errors.items()}
+        record = {"command": command, "summary": summaries, "per_recording": errors}
+        args.json.write_text(json.dumps(record, indent=1) + "\n")
+
+
+if __name__ == "__main__":
+    main()
