@@ -52,20 +52,22 @@ def load_datasets(root: Path, only: tuple[str, ...] = DATASETS) -> dict[str, lis
 
 def scored_samples(rec: Recording) -> np.ndarray:
     """Where the error counts: a finite reference, inside the movement mask if the dataset has one."""
-    ok = np.all(np.isfinite(rec.q_ref), axis=1)
+    ok = np.all(np.isfinite(rec.imu.reference), axis=1)
     return ok if rec.movement is None else ok & rec.movement
 
 
 def inclination_rmse_deg(q: np.ndarray, rec: Recording) -> float:
     scored = scored_samples(rec)
-    return float(np.degrees(np.sqrt(np.mean(inclination_error(q[scored], rec.q_ref[scored]) ** 2))))
+    return float(np.degrees(np.sqrt(np.mean(inclination_error(q[scored], rec.imu.reference[scored]) ** 2))))
 
 
 def our_filters(params: dict[str, dict[str, object]] | None = None) -> dict[str, Filter]:
     """Every mode through `estimate()`, with the package defaults unless `params[mode]` says otherwise."""
     params = params or {}
     return {
-        mode: (lambda rec, m=mode: estimate(rec.t, rec.gyro, rec.accel, mode=m, **params.get(m, {})).quaternion)
+        mode: (
+            lambda rec, m=mode: estimate(rec.imu.t, rec.imu.gyro, rec.imu.accel, mode=m, **params.get(m, {})).quaternion
+        )
         for mode in MODES
     }
 
@@ -75,12 +77,12 @@ def _xyzw(q_wxyz: np.ndarray) -> np.ndarray:
 
 
 def _period(rec: Recording) -> float:
-    return 1.0 / rec.rate_hz if rec.rate_hz else float(np.mean(np.diff(rec.t)))
+    return 1.0 / rec.rate_hz if rec.rate_hz else float(np.mean(np.diff(rec.imu.t)))
 
 
 def _steps(rec: Recording) -> np.ndarray:
     """dt of each sample (the first gets the mean period)."""
-    return np.concatenate([[_period(rec)], np.diff(rec.t)])
+    return np.concatenate([[_period(rec)], np.diff(rec.imu.t)])
 
 
 def peer_filters() -> dict[str, Filter]:
@@ -90,11 +92,11 @@ def peer_filters() -> dict[str, Filter]:
         from vqf import VQF, offlineVQF
 
         def run_vqf(rec: Recording) -> np.ndarray:
-            gyro, accel = np.ascontiguousarray(rec.gyro), np.ascontiguousarray(rec.accel)
+            gyro, accel = np.ascontiguousarray(rec.imu.gyro), np.ascontiguousarray(rec.imu.accel)
             return _xyzw(VQF(_period(rec)).updateBatch(gyro, accel)["quat6D"])
 
         def run_offline_vqf(rec: Recording) -> np.ndarray:
-            gyro, accel = np.ascontiguousarray(rec.gyro), np.ascontiguousarray(rec.accel)
+            gyro, accel = np.ascontiguousarray(rec.imu.gyro), np.ascontiguousarray(rec.imu.accel)
             return _xyzw(offlineVQF(gyro, accel, None, _period(rec))["quat6D"])
 
         peers["VQF"] = run_vqf
@@ -106,8 +108,8 @@ def peer_filters() -> dict[str, Filter]:
 
         def run_fusion(rec: Recording) -> np.ndarray:
             ahrs = imufusion.Ahrs()
-            q = np.empty((len(rec.t), 4))
-            gyro_deg, accel_g = np.degrees(rec.gyro), rec.accel / 9.80665
+            q = np.empty((len(rec.imu.t), 4))
+            gyro_deg, accel_g = np.degrees(rec.imu.gyro), rec.imu.accel / 9.80665
             for k, dt in enumerate(_steps(rec)):
                 ahrs.set_sample_period(dt)
                 ahrs.update_no_magnetometer(gyro_deg[k], accel_g[k])
@@ -123,12 +125,12 @@ def peer_filters() -> dict[str, Filter]:
         def ahrs_runner(cls: type, **kwargs: object) -> Filter:
             def run(rec: Recording) -> np.ndarray:
                 f = cls(frequency=1.0 / _period(rec), **kwargs)
-                q = np.empty((len(rec.t), 4))
+                q = np.empty((len(rec.imu.t), 4))
                 # ahrs's own start: the attitude of the first accelerometer sample (acc2q)
-                q[0] = cls(gyr=rec.gyro[:2], acc=rec.accel[:2], frequency=1.0 / _period(rec), **kwargs).Q[0]
+                q[0] = cls(gyr=rec.imu.gyro[:2], acc=rec.imu.accel[:2], frequency=1.0 / _period(rec), **kwargs).Q[0]
                 update = f.update if cls is EKF else f.updateIMU
                 for k, dt in enumerate(_steps(rec)[1:], start=1):
-                    q[k] = update(q[k - 1], rec.gyro[k], rec.accel[k], dt=dt)
+                    q[k] = update(q[k - 1], rec.imu.gyro[k], rec.imu.accel[k], dt=dt)
                 return _xyzw(q)
 
             return run
@@ -196,7 +198,7 @@ def main() -> None:
     filters.update({} if args.no_peers else peer_filters())
     errors, seconds = run_all(filters, datasets)
     print_tables(errors, datasets)
-    samples = sum(len(rec.t) for recs in datasets.values() for rec in recs)
+    samples = sum(len(rec.imu.t) for recs in datasets.values() for rec in recs)
     print(
         "\ntime per sample (us, first compile included): "
         + ", ".join(f"{name} {1e6 * s / samples:.2f}" for name, s in seconds.items())

@@ -15,8 +15,9 @@ import numpy as np
 
 from uav_attitude_est import MODES, estimate
 from uav_attitude_est.core.inclinometer import roll_pitch_from_accel
+from uav_attitude_est.core.params import STANDARD_GRAVITY as GRAVITY
 from uav_attitude_est.core.rotations import inclination_error, tilt_quaternion
-from uav_attitude_est.sim.rotating_body import GRAVITY, rotating_body
+from uav_attitude_est.sim.rotating_body import rotating_body
 
 SEED_BATISTA = dict(
     gravity_process_noise=0.05,
@@ -46,8 +47,8 @@ def batista_simulation() -> None:
         bias_error = np.degrees(est.gyro_bias[window].mean(axis=0) - bias)
         wander = np.degrees(est.gyro_bias[window].std(axis=0))
         print(
-            f"  seed {seed}: filter {rms_deg(inclination_error(est.quaternion[late], rec.quaternion[late])):.3f}, "
-            f"inclinometer {rms_deg(inclination_error(raw[late], rec.quaternion[late])):.3f}, "
+            f"  seed {seed}: filter {rms_deg(inclination_error(est.quaternion[late], rec.reference[late])):.3f}, "
+            f"inclinometer {rms_deg(inclination_error(raw[late], rec.reference[late])):.3f}, "
             f"bias error {np.round(bias_error, 3)}, wander (std) {np.round(wander, 3)}"
         )
 

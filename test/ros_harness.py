@@ -21,7 +21,8 @@ from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import Imu
 
 from uav_attitude_est.core.rotations import FLU_FROM_FRD, quaternion_multiply
-from uav_attitude_est.data.bags import ImuSeries, iter_raw, write_bag
+from uav_attitude_est.core.series import ImuSeries
+from uav_attitude_est.data.bags import iter_raw, write_bag
 from uav_attitude_est.sim.rotating_body import rotating_body
 
 IMU_TOPIC = "/imu/data_raw"
@@ -35,7 +36,7 @@ def write_test_bag(
 ) -> Path:
     """A bag of a body turning about all axes (stamps from t = 1000 s), with its ground truth."""
     rec = rotating_body(rate, duration, gyro_bias=gyro_bias)
-    gyro, accel, q = rec.gyro, rec.accel, rec.quaternion
+    gyro, accel, q = rec.gyro, rec.accel, rec.reference
     if frame == "frd":
         gyro, accel = gyro @ FLU_TO_FRD_AXES.T, accel @ FLU_TO_FRD_AXES.T
         q = quaternion_multiply(q, FLU_FROM_FRD)

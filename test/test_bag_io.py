@@ -5,13 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from uav_attitude_est.core.series import ImuSeries
 from uav_attitude_est.data import bags as io
 
 
-def _series(n: int = 50, t0: float = 12.3) -> io.ImuSeries:
+def _series(n: int = 50, t0: float = 12.3) -> ImuSeries:
     rng = np.random.default_rng(1)
     t = t0 + 0.005 * np.arange(n)
-    return io.ImuSeries(t, rng.normal(size=(n, 3)), rng.normal(size=(n, 3)) + [0, 0, 9.81], "imu_link")
+    return ImuSeries(t, rng.normal(size=(n, 3)), rng.normal(size=(n, 3)) + [0, 0, 9.81], "imu_link")
 
 
 @pytest.mark.parametrize("storage", ["mcap", "sqlite3"])

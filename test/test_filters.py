@@ -6,8 +6,9 @@ import pytest
 from uav_attitude_est import MODES, estimate, make_filter, make_params
 from uav_attitude_est.core import design
 from uav_attitude_est.core.inclinometer import roll_pitch_from_accel
-from uav_attitude_est.core.rotations import inclination_error, tilt_quaternion
-from uav_attitude_est.sim.rotating_body import GRAVITY, rotating_body
+from uav_attitude_est.core.params import STANDARD_GRAVITY as GRAVITY
+from uav_attitude_est.core.rotations import inclination_error, roll_pitch_from_quaternion, tilt_quaternion
+from uav_attitude_est.sim.rotating_body import rotating_body
 
 GYRO_BIAS = (0.02, -0.03, 0.01)  # rad/s, about 1-2 deg/s
 
@@ -53,8 +54,8 @@ def test_batista_on_the_seeds_simulation():
     )
     converged = rec.t >= 5.0
     raw = tilt_quaternion(*roll_pitch_from_accel(accel))
-    filter_error = _rms(inclination_error(est.quaternion[converged], rec.quaternion[converged]))
-    inclinometer_error = _rms(inclination_error(raw[converged], rec.quaternion[converged]))
+    filter_error = _rms(inclination_error(est.quaternion[converged], rec.reference[converged]))
+    inclinometer_error = _rms(inclination_error(raw[converged], rec.reference[converged]))
     assert filter_error < 0.3 * inclinometer_error  # measured: 0.11 deg against 0.82 deg
     window = (rec.t >= 20.0) & (rec.t <= 30.0)
     # The seed's bias noise is large: the estimate wanders by about 0.15 deg/s RMS; its 10 s mean
@@ -218,5 +219,5 @@ def test_a_given_initial_state_replaces_the_first_accelerometer_sample(mode, fra
         f.update(rec.t[k], gyro[k], accel[k])
     np.testing.assert_allclose(f.quaternion, batch.quaternion[-1], atol=1e-12, rtol=0)
     # started 0.5 rad off, the filter still converges to the truth
-    truth_roll = rec.roll[-1]
-    assert abs(batch.roll[-1] - truth_roll) < abs(0.5 - rec.roll[0])
+    truth_roll, _ = roll_pitch_from_quaternion(rec.reference)  # FLU roll: the same in FRD
+    assert abs(batch.roll[-1] - truth_roll[-1]) < abs(0.5 - truth_roll[0])

@@ -94,9 +94,9 @@ def test_bundled_bags_carry_ground_truth_and_bias():
 @pytest.mark.parametrize("name", ["D", "E", "batista", "square"])
 def test_gyro_is_the_derivative_of_the_true_attitude(name):
     run = simulate(experiment(name), rate=200.0, frame="flu", seed=3)
-    q = run.q_true
+    q = run.imu.reference
     d = quaternion_multiply(quaternion_conjugate(q[:-1]), q[1:])  # body-frame increment k -> k+1
-    rates = 2.0 * d[:, :3] / np.diff(run.t)[:, None]  # small-angle rotation vector / dt
+    rates = 2.0 * d[:, :3] / np.diff(run.imu.t)[:, None]  # small-angle rotation vector / dt
     mid = 0.5 * (run.motion.omega[:-1] + run.motion.omega[1:])
     smooth = np.ones(len(mid), dtype=bool)
     if name == "square":  # the rate jumps: skip the intervals that straddle a jump
@@ -131,37 +131,37 @@ def test_frd_is_flu_turned_about_x():
     np.testing.assert_allclose(frd.gyro_bias, d @ flu.gyro_bias, atol=1e-15)
     # both ground truths map the IMU's reading of gravity onto world up
     for run in (flu, frd):
-        up = rotate_to_imu(run.q_true, [0, 0, 1])
-        clean = run.accel - run.accel_bias
+        up = rotate_to_imu(run.imu.reference, [0, 0, 1])
+        clean = run.imu.accel - run.accel_bias
         cos = np.sum(up * clean, axis=1) / np.linalg.norm(clean, axis=1)
         assert np.median(cos) > 0.999
     # FRD level: z reads about -9.8
-    assert frd.accel[:400, 2].mean() == pytest.approx(-9.62, abs=0.05)
+    assert frd.imu.accel[:400, 2].mean() == pytest.approx(-9.62, abs=0.05)
 
 
 def test_deterministic_by_seed():
     a = simulate(experiment("batista"), seed=11)
     b = simulate(experiment("batista"), seed=11)
     c = simulate(experiment("batista"), seed=12)
-    np.testing.assert_array_equal(a.gyro, b.gyro)
-    np.testing.assert_array_equal(a.accel, b.accel)
-    assert not np.array_equal(a.gyro, c.gyro)
+    np.testing.assert_array_equal(a.imu.gyro, b.imu.gyro)
+    np.testing.assert_array_equal(a.imu.accel, b.imu.accel)
+    assert not np.array_equal(a.imu.gyro, c.imu.gyro)
 
 
 def test_batista_and_linear_noise_levels():
     run = simulate(experiment("batista"), rate=100.0, frame="frd", seed=1)
     np.testing.assert_allclose(run.gyro_bias, np.radians([2.0, -3.0, 1.0]))
-    gyro_noise = run.gyro - run.motion.omega @ np.diag([1.0, -1.0, -1.0]).T - run.gyro_bias
+    gyro_noise = run.imu.gyro - run.motion.omega @ np.diag([1.0, -1.0, -1.0]).T - run.gyro_bias
     np.testing.assert_allclose(gyro_noise.var(axis=0), 0.01 * np.pi / 180, rtol=0.1)
-    accel_noise = run.accel - run.motion.specific_force @ np.diag([1.0, -1.0, -1.0]).T
+    accel_noise = run.imu.accel - run.motion.specific_force @ np.diag([1.0, -1.0, -1.0]).T
     np.testing.assert_allclose(accel_noise.var(axis=0), 0.01, rtol=0.1)
     lin = simulate(experiment("sine"), rate=100.0, frame="flu", seed=1)
     from uav_attitude_est.core.inclinometer import roll_pitch_from_accel
 
-    _, pitch = roll_pitch_from_accel(lin.accel, "flu")
-    true_pitch = np.arcsin(-rotate_to_imu(lin.q_true, [0, 0, 1])[:, 0])
+    _, pitch = roll_pitch_from_accel(lin.imu.accel, "flu")
+    true_pitch = np.arcsin(-rotate_to_imu(lin.imu.reference, [0, 0, 1])[:, 0])
     assert np.var(pitch - true_pitch) == pytest.approx(0.2, rel=0.1)
-    np.testing.assert_allclose((lin.gyro - lin.motion.omega).var(axis=0), 0.2, rtol=0.1)
+    np.testing.assert_allclose((lin.imu.gyro - lin.motion.omega).var(axis=0), 0.2, rtol=0.1)
 
 
 def test_inclinometer_variance_of_experiment_c_matches_section_1_4():
@@ -203,8 +203,8 @@ def test_pitch_manoeuvre_signs_in_both_conventions():
 
     flu = simulate(experiment("D"), frame="flu", seed=0)
     frd = simulate(experiment("D"), frame="frd", seed=0)
-    _, pitch_flu = roll_pitch_from_quaternion(flu.q_true, "flu")
-    _, pitch_frd = roll_pitch_from_quaternion(frd.q_true, "frd")
+    _, pitch_flu = roll_pitch_from_quaternion(flu.imu.reference, "flu")
+    _, pitch_frd = roll_pitch_from_quaternion(frd.imu.reference, "frd")
     np.testing.assert_allclose(pitch_frd, -pitch_flu, atol=1e-12)  # FRD (seed): pitch positive nose up
     first = int(np.argmax(np.abs(pitch_flu) > np.radians(9.9)))
     assert pitch_flu[first] > 0  # REP-103: nose down first...

@@ -33,8 +33,8 @@ from uav_attitude_est.analysis.runs import ModeRun, params_for, run_mode  # noqa
 from uav_attitude_est.core import design  # noqa: E402
 from uav_attitude_est.core.params import make_params  # noqa: E402
 from uav_attitude_est.core.rotations import inclination_error, roll_pitch_from_quaternion  # noqa: E402
+from uav_attitude_est.core.series import ImuSeries  # noqa: E402
 from uav_attitude_est.core.stats import ImuWindowStats  # noqa: E402
-from uav_attitude_est.data.bags import ImuSeries  # noqa: E402
 from uav_attitude_est.data.groundtruth import intervals_to_mask  # noqa: E402
 
 MODES_PLOTTED = ("scalar", "augmented", "batista")

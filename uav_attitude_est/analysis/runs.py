@@ -18,7 +18,7 @@ from uav_attitude_est import estimate
 from uav_attitude_est.core.inclinometer import roll_pitch_from_accel
 from uav_attitude_est.core.params import COMMON_FIELDS, MODES
 from uav_attitude_est.core.rotations import tilt_quaternion
-from uav_attitude_est.data.bags import ImuSeries
+from uav_attitude_est.core.series import ImuSeries
 
 RUNNABLE = (*MODES, "inclinometer")
 

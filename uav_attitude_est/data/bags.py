@@ -21,6 +21,7 @@ import numpy as np
 from rosbags.rosbag2 import Reader, ReaderError, StoragePlugin, Writer, WriterError
 from rosbags.typesys import Stores, get_typestore
 
+from uav_attitude_est.core.series import ImuSeries
 from uav_attitude_est.core.stamps import seconds_to_nanoseconds, seconds_to_stamp, stamp_to_seconds
 
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
@@ -33,16 +34,6 @@ STORAGES = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
 
 class BagError(Exception):
     """A bag that cannot be read or written as asked; the message names the file and topic."""
-
-
-@dataclass(frozen=True)
-class ImuSeries:
-    """IMU samples of one topic: `t` (N,) s from header stamps, `gyro` (N, 3) rad/s, `accel` (N, 3) m/s^2."""
-
-    t: np.ndarray
-    gyro: np.ndarray
-    accel: np.ndarray
-    frame_id: str
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,7 @@ agree with "up" in IMU axes, R_ref^T [0, 0, 1]; and the body rates of the refere
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -25,21 +25,20 @@ from numpy.typing import NDArray
 
 from uav_attitude_est.core.params import STANDARD_GRAVITY
 from uav_attitude_est.core.rotations import quaternion_conjugate, quaternion_multiply, rotate_to_imu
+from uav_attitude_est.core.series import ImuSeries
 
 SOURCES = ("broad", "dfjimu", "justa")
 
 
 @dataclass(frozen=True)
 class Recording:
-    """A real recording: `t` (N,) s, `gyro` (N, 3) rad/s, `accel` (N, 3) m/s^2, `q_ref` (N, 4) xyzw
-    IMU-to-world with NaN rows where the reference is missing, `movement` (N,) bool or None (no mask)."""
+    """A real recording: its IMU samples with the reference orientation (`imu`, a core `ImuSeries`:
+    `imu.reference` (N, 4) xyzw IMU-to-world, NaN rows where missing), `movement` (N,) bool or None (no
+    mask), and where it came from."""
 
     name: str
     source: str
-    t: NDArray[np.float64]
-    gyro: NDArray[np.float64]
-    accel: NDArray[np.float64]
-    q_ref: NDArray[np.float64]
+    imu: ImuSeries
     movement: NDArray[np.bool_] | None
     citation: str
     licence: str
@@ -48,21 +47,10 @@ class Recording:
 
     def trimmed(self, start: float, stop: float) -> Recording:
         """The samples with `start <= t - t[0] < stop` (s from the first sample)."""
-        rel = self.t - self.t[0]
+        rel = self.imu.t - self.imu.t[0]
         keep = (rel >= start) & (rel < stop)
-        return Recording(
-            name=self.name,
-            source=self.source,
-            t=self.t[keep],
-            gyro=self.gyro[keep],
-            accel=self.accel[keep],
-            q_ref=self.q_ref[keep],
-            movement=None if self.movement is None else self.movement[keep],
-            citation=self.citation,
-            licence=self.licence,
-            licence_file=self.licence_file,
-            rate_hz=self.rate_hz,
-        )
+        movement = None if self.movement is None else self.movement[keep]
+        return replace(self, imu=self.imu.select(keep), movement=movement)
 
 
 BROAD_CITATION = (
@@ -101,10 +89,12 @@ def load_broad(path: str | Path, start_stamp: float = 0.0) -> Recording:
     return Recording(
         name=path.stem,
         source="broad",
-        t=start_stamp + np.arange(n) / rate,
-        gyro=np.asarray(d["imu_gyr"], dtype=float),
-        accel=np.asarray(d["imu_acc"], dtype=float),
-        q_ref=_xyzw(d["opt_quat"]),
+        imu=ImuSeries(
+            t=start_stamp + np.arange(n) / rate,
+            gyro=np.asarray(d["imu_gyr"], dtype=float),
+            accel=np.asarray(d["imu_acc"], dtype=float),
+            reference=_xyzw(d["opt_quat"]),
+        ),
         movement=np.asarray(d["movement"]).ravel().astype(bool),
         citation=BROAD_CITATION,
         licence="CC-BY-4.0",
@@ -126,10 +116,12 @@ def load_dfjimu(path: str | Path, sensor: int = 1, start_stamp: float = 0.0) -> 
     return Recording(
         name=f"{path.stem}_imu{sensor}",
         source="dfjimu",
-        t=start_stamp + np.arange(n) / rate,
-        gyro=sensors[:, col + 3 : col + 6].copy(),
-        accel=sensors[:, col : col + 3].copy(),
-        q_ref=_xyzw(np.asarray(data.ref, dtype=float)[:, 4 * (sensor - 1) : 4 * sensor]),
+        imu=ImuSeries(
+            t=start_stamp + np.arange(n) / rate,
+            gyro=sensors[:, col + 3 : col + 6].copy(),
+            accel=sensors[:, col : col + 3].copy(),
+            reference=_xyzw(np.asarray(data.ref, dtype=float)[:, 4 * (sensor - 1) : 4 * sensor]),
+        ),
         movement=None,
         citation=DFJIMU_CITATION,
         licence="MIT",
@@ -145,10 +137,12 @@ def load_justa(path: str | Path, start_stamp: float = 0.0) -> Recording:
     return Recording(
         name=path.stem,
         source="justa",
-        t=start_stamp + np.asarray(d["time"], dtype=float),
-        gyro=np.asarray(d["Gyroscope"], dtype=float),
-        accel=np.asarray(d["Accelerometer"], dtype=float) * STANDARD_GRAVITY,
-        q_ref=_xyzw(d["qViconReference"]),
+        imu=ImuSeries(
+            t=start_stamp + np.asarray(d["time"], dtype=float),
+            gyro=np.asarray(d["Gyroscope"], dtype=float),
+            accel=np.asarray(d["Accelerometer"], dtype=float) * STANDARD_GRAVITY,
+            reference=_xyzw(d["qViconReference"]),
+        ),
         movement=None,
         citation=JUSTA_CITATION,
         licence="MIT",
@@ -196,19 +190,19 @@ def frame_check(rec: Recording, rest_gyro: float = 0.05, max_lag: int = 5) -> Fr
     `R_ref^T [0, 0, 1]`. And the reference's body rates, `log(R_k^T R_k+1) / dt`, correlate with the gyro;
     the lag of the best correlation (in samples, positive when the reference leads the IMU) is returned.
     """
-    ok = np.all(np.isfinite(rec.q_ref), axis=1)
-    up = rotate_to_imu(np.where(ok[:, None], rec.q_ref, [0.0, 0.0, 0.0, 1.0]), [0.0, 0.0, 1.0])
-    direction = rec.accel / np.linalg.norm(rec.accel, axis=1, keepdims=True)
-    rest = ok & (np.linalg.norm(rec.gyro, axis=1) < rest_gyro)
+    ok = np.all(np.isfinite(rec.imu.reference), axis=1)
+    up = rotate_to_imu(np.where(ok[:, None], rec.imu.reference, [0.0, 0.0, 0.0, 1.0]), [0.0, 0.0, 1.0])
+    direction = rec.imu.accel / np.linalg.norm(rec.imu.accel, axis=1, keepdims=True)
+    rest = ok & (np.linalg.norm(rec.imu.gyro, axis=1) < rest_gyro)
     angle = np.degrees(np.arccos(np.clip(np.sum(up * direction, axis=1), -1.0, 1.0)))
     best = (0, -np.inf)
     correlations = {}
     for conjugate in (False, True):
-        q = quaternion_conjugate(rec.q_ref) if conjugate else rec.q_ref
-        rates = _body_rates(rec.t, q)
+        q = quaternion_conjugate(rec.imu.reference) if conjugate else rec.imu.reference
+        rates = _body_rates(rec.imu.t, q)
         for lag in range(-max_lag, max_lag + 1):
             # reference interval k..k+1 against gyro sample k + 1 + lag: lag > 0 when the reference leads
-            g = np.roll(rec.gyro, -lag, axis=0)[1:]
+            g = np.roll(rec.imu.gyro, -lag, axis=0)[1:]
             valid = np.all(np.isfinite(rates), axis=1)
             valid[: abs(lag) + 1] = False
             valid[len(valid) - abs(lag) - 1 :] = False
@@ -241,9 +235,9 @@ def reference_samples(rec: Recording, shift: int = 0) -> tuple[NDArray[np.float6
     `shift` > 0 delays the reference by that many samples (reference sample k gets the stamp of IMU
     sample k + shift), for a reference that leads the IMU (BROAD: about 1-2 samples, see `frame_check`).
     """
-    if shift < 0 or shift >= len(rec.t):
-        raise ValueError(f"shift {shift!r}: must be 0 <= shift < {len(rec.t)} samples")
-    q = rec.q_ref[: len(rec.q_ref) - shift] if shift else rec.q_ref
-    t = rec.t[shift:]
+    if shift < 0 or shift >= len(rec.imu.t):
+        raise ValueError(f"shift {shift!r}: must be 0 <= shift < {len(rec.imu.t)} samples")
+    q = rec.imu.reference[: len(rec.imu.reference) - shift] if shift else rec.imu.reference
+    t = rec.imu.t[shift:]
     ok = np.all(np.isfinite(q), axis=1)
     return t[ok], q[ok]

@@ -3,36 +3,27 @@
 R = Rz(yaw) Ry(pitch) Rx(roll) with smooth analytic angles, so the body rates are exact:
 w = [roll' - yaw' sin(pitch), pitch' cos(roll) + yaw' cos(pitch) sin(roll),
      -pitch' sin(roll) + yaw' cos(pitch) cos(roll)], and the accelerometer reads R^T [0, 0, g].
+The series' reference is the true IMU-to-world orientation R (FLU axes).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.spatial.transform import Rotation
 
-GRAVITY = 9.80665
-
-
-@dataclass(frozen=True)
-class Recording:
-    t: np.ndarray
-    gyro: np.ndarray
-    accel: np.ndarray
-    quaternion: np.ndarray  # true IMU-to-world, xyzw
-    roll: np.ndarray
-    pitch: np.ndarray
+from uav_attitude_est.core.params import STANDARD_GRAVITY
+from uav_attitude_est.core.series import ImuSeries
 
 
 def rotating_body(
     rate_hz: float,
     duration: float,
-    gyro_bias=(0.0, 0.0, 0.0),
+    gyro_bias: ArrayLike = (0.0, 0.0, 0.0),
     amplitude: float = 0.4,
     speed: float = 1.0,
     time_offset: float = 0.0,
-) -> Recording:
+) -> ImuSeries:
     """Samples at `rate_hz` for `duration` s; `speed` scales every angular frequency (and rate).
     `time_offset` (s) evaluates the motion that much later than the sample stamps `t`."""
     t = np.arange(round(duration * rate_hz) + 1) / rate_hz
@@ -52,5 +43,5 @@ def rotating_body(
         ],
         axis=-1,
     )
-    accel = rotation.inv().apply([0.0, 0.0, GRAVITY])
-    return Recording(stamps, omega + np.asarray(gyro_bias), accel, rotation.as_quat(), roll, pitch)
+    accel = rotation.inv().apply([0.0, 0.0, STANDARD_GRAVITY])
+    return ImuSeries(stamps, omega + np.asarray(gyro_bias), accel, reference=rotation.as_quat())

@@ -22,6 +22,8 @@ from numpy.typing import NDArray
 
 from uav_attitude_est.core.params import STANDARD_GRAVITY
 from uav_attitude_est.core.rotations import FLU_FROM_FRD, quaternion_multiply, rotate_to_imu, tilt_quaternion
+from uav_attitude_est.core.series import ImuSeries
+from uav_attitude_est.data.groundtruth import IMU_FRAME_ID
 from uav_attitude_est.sim.experiments import FLU_FROM_FRD_AXES, Experiment, SensorModel
 from uav_attitude_est.sim.motion import Motion, TiltProfile, manoeuvre_levels, motion_from_tilt, plateaus
 
@@ -32,21 +34,19 @@ MANOEUVRE_HOLD = 2.5  # s per held tilt
 
 
 @dataclass(frozen=True)
-class SimulatedImu:
-    """A simulated run in one IMU frame: samples, ground truth and the record that made them.
+class Simulation:
+    """A simulated run in one IMU frame: the samples with their ground truth, and the record that made them.
 
-    `t` (N,) s header stamps; `gyro`, `accel` (N, 3) as the IMU reads them; `q_true` (N, 4) xyzw
-    IMU-to-world; `gyro_bias` (3,) rad/s and `accel_bias` (3,) m/s^2, the constant biases in the IMU frame.
+    `imu`: the IMU series as the IMU reads it (`t` (N,) s header stamps, `gyro`, `accel` (N, 3)), its
+    `reference` the true IMU-to-world orientation (N, 4) xyzw; `gyro_bias` (3,) rad/s and `accel_bias`
+    (3,) m/s^2, the constant biases in the IMU frame; `motion` the true motion (FLU).
     """
 
     experiment: Experiment
     frame: str
     rate: float
     seed: int
-    t: NDArray[np.float64]
-    gyro: NDArray[np.float64]
-    accel: NDArray[np.float64]
-    q_true: NDArray[np.float64]
+    imu: ImuSeries
     gyro_bias: NDArray[np.float64]
     accel_bias: NDArray[np.float64]
     motion: Motion
@@ -97,7 +97,7 @@ def simulate(
     seed: int = 0,
     start_stamp: float = DEFAULT_START_STAMP,
     gravity: float = STANDARD_GRAVITY,
-) -> SimulatedImu:
+) -> Simulation:
     """Sample the experiment at `rate` Hz in the IMU `frame` ('flu' or 'frd'); deterministic in `seed`."""
     if rate <= 0:
         raise ValueError(f"rate {rate!r}: must be > 0 Hz")
@@ -123,22 +123,26 @@ def simulate(
         q_true = quaternion_multiply(q_true, FLU_FROM_FRD)
     gyro_bias = np.asarray(sensors.gyro_bias)
     accel_bias = sensors.accel_bias(gravity)
-    return SimulatedImu(
+    imu = ImuSeries(
+        start_stamp + t_rel,
+        omega + gyro_bias + gyro_noise,
+        specific_force + accel_bias + accel_noise,
+        frame_id=IMU_FRAME_ID,
+        reference=q_true,
+    )
+    return Simulation(
         experiment=exp,
         frame=frame,
         rate=rate,
         seed=seed,
-        t=start_stamp + t_rel,
-        gyro=omega + gyro_bias + gyro_noise,
-        accel=specific_force + accel_bias + accel_noise,
-        q_true=q_true,
+        imu=imu,
         gyro_bias=gyro_bias,
         accel_bias=accel_bias,
         motion=motion,
     )
 
 
-def description(run: SimulatedImu) -> dict:
+def description(run: Simulation) -> dict:
     """The record of a simulated run as plain data, for the bag's `ground_truth.yaml`."""
     exp = run.experiment
     sensors = exp.sensors.in_frame(run.frame)
@@ -148,8 +152,8 @@ def description(run: SimulatedImu) -> dict:
         "imu_frame": run.frame,
         "rate_hz": run.rate,
         "seed": run.seed,
-        "start_stamp": float(run.t[0]),
-        "stats_window": [float(run.t[0] + exp.stats_window[0]), float(run.t[0] + exp.stats_window[1])],
+        "start_stamp": float(run.imu.t[0]),
+        "stats_window": [float(run.imu.t[0] + exp.stats_window[0]), float(run.imu.t[0] + exp.stats_window[1])],
         "experiment": {
             "name": exp.name,
             "motion": exp.motion,

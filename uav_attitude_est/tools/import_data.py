@@ -6,9 +6,10 @@ import argparse
 import shutil
 import sys
 import tempfile
+from dataclasses import replace
 from pathlib import Path
 
-from uav_attitude_est.data.bags import ImuSeries, write_bag
+from uav_attitude_est.data.bags import write_bag
 from uav_attitude_est.data.compact import compress_bag
 from uav_attitude_est.data.datasets import Recording, frame_check, load_recording, reference_samples
 from uav_attitude_est.data.groundtruth import (
@@ -67,9 +68,9 @@ def write_recording(
         "licence": rec.licence,
         "imu_frame": "flu",
         "rate_hz": rec.rate_hz,
-        "samples": int(len(rec.t)),
+        "samples": int(len(rec.imu.t)),
         "reference_samples": int(len(t_ref)),
-        "reference_missing": int(len(rec.t) - shift - len(t_ref)),
+        "reference_missing": int(len(rec.imu.t) - shift - len(t_ref)),
         "reference_shift_samples": shift,
         "trim_s": list(trim) if trim else None,
         "conventions": "accel m/s^2, gyro rad/s; reference xyzw, IMU to z-up world (ENU for BROAD)",
@@ -81,12 +82,12 @@ def write_recording(
         },
     }
     if rec.movement is not None:
-        info["movement_intervals"] = mask_to_intervals(rec.t, rec.movement)
+        info["movement_intervals"] = mask_to_intervals(rec.imu.t, rec.movement)
     with tempfile.TemporaryDirectory() as tmp:
         target = Path(tmp) / "bag" if compress else path
         write_bag(
             target,
-            imu={IMU_TOPIC: ImuSeries(rec.t, rec.gyro, rec.accel, IMU_FRAME_ID)},
+            imu={IMU_TOPIC: replace(rec.imu, frame_id=IMU_FRAME_ID)},
             quaternions={REFERENCE_TOPIC: (t_ref, q_ref)},
         )
         write_description(target, info)
@@ -147,7 +148,7 @@ def run(args: argparse.Namespace) -> int:
         )
         check = frame_check(rec)
         print(
-            f"{path}: {len(rec.t)} IMU samples, {rec.licence}; at rest accel vs reference up: "
+            f"{path}: {len(rec.imu.t)} IMU samples, {rec.licence}; at rest accel vs reference up: "
             f"{check.up_angle_at_rest_deg:.2f} deg (median of {check.rest_samples}); reference leads the gyro "
             f"by {check.rate_lag_samples} sample(s)"
         )

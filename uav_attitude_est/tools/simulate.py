@@ -56,7 +56,7 @@ def run(args: argparse.Namespace) -> int:
             write_simulation(sim, path, compress=not args.no_compress)
             print(
                 f"{path}: experiment {record.name} ({record.description}), {frame}, "
-                f"{len(sim.t)} samples at {args.rate:g} Hz"
+                f"{len(sim.imu)} samples at {args.rate:g} Hz"
             )
     return 0
 
