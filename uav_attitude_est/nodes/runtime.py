@@ -29,6 +29,10 @@ SIGNAL_CHECK_PERIOD = 0.1  # s
 
 
 def _interrupt(signum: int, frame: object) -> None:
+    # A Ctrl-C in a terminal reaches the whole process group, and `ros2 launch` forwards one more
+    # SIGINT: the signals after the first must not interrupt the shutdown (the characterizer saves).
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, signal.SIG_IGN)
     raise KeyboardInterrupt
 
 
@@ -51,6 +55,8 @@ def run_node(make_node: Callable[[], Node], name: str, args: list[str] | None = 
         except StartupError as exc:
             print(f"[{name}] cannot start: {exc}", file=sys.stderr, flush=True)
             return 1
+        except KeyboardInterrupt:  # stopped while starting
+            return 0
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         try:
