@@ -34,7 +34,8 @@ def generate_launch_description() -> LaunchDescription:
     return LaunchDescription(
         [
             DeclareLaunchArgument("window_start", default_value="0.0", description="s"),
-            DeclareLaunchArgument("window_end", default_value=".inf", description="s"),
+            # ParameterValue(value_type=float) converts with float(): "inf", not YAML's ".inf"
+            DeclareLaunchArgument("window_end", default_value="inf", description="s (inf: no end)"),
             DeclareLaunchArgument(
                 "window_reference", default_value="first_message", choices=["first_message", "absolute"]
             ),

@@ -20,7 +20,8 @@ PACKAGE = "uav_attitude_est"
 def generate_launch_description() -> LaunchDescription:
     mode = LaunchConfiguration("mode")
     imu_topic = LaunchConfiguration("imu_topic")
-    default_params = PathJoinSubstitution([FindPackageShare(PACKAGE), "config", ["kf_estimator_", mode, ".yaml"]])
+    # Jazzy's launch (3.4) takes no list inside PathJoinSubstitution: the file name is concatenated after it.
+    default_params = [PathJoinSubstitution([FindPackageShare(PACKAGE), "config"]), "/kf_estimator_", mode, ".yaml"]
     params_file = LaunchConfiguration("params_file")
     remap = [("imu/data_raw", imu_topic)]
     return LaunchDescription(

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import shutil
 import signal
 import subprocess
@@ -26,8 +27,16 @@ def cli(*args: str) -> list[str]:
 class Process:
     """A running subprocess whose combined output is collected line by line."""
 
-    def __init__(self, argv: list[str], cwd: Path | None = None, ignore_sigint: bool = False) -> None:
-        """`ignore_sigint`: start it as a shell starts a background job (SIGINT ignored)."""
+    def __init__(
+        self,
+        argv: list[str],
+        cwd: Path | None = None,
+        ignore_sigint: bool = False,
+        env: dict[str, str] | None = None,
+        new_session: bool = False,
+    ) -> None:
+        """`ignore_sigint`: start it as a shell starts a background job (SIGINT ignored);
+        `new_session`: in a process group of its own, which `interrupt_group` signals as a terminal's Ctrl-C does."""
         self.argv = argv
         self.popen = subprocess.Popen(
             argv,
@@ -36,6 +45,8 @@ class Process:
             stdin=subprocess.DEVNULL,
             text=True,
             cwd=cwd,
+            env=env,
+            start_new_session=new_session,
             preexec_fn=(lambda: signal.signal(signal.SIGINT, signal.SIG_IGN)) if ignore_sigint else None,
         )
         self.lines: list[str] = []
@@ -62,6 +73,12 @@ class Process:
                 raise AssertionError(f"{self.argv[0]} exited {self.popen.returncode} before {text!r}:\n{self.output}")
             time.sleep(0.05)
         raise AssertionError(f"no {text!r} from {self.argv} within {timeout} s:\n{self.output}")
+
+    def interrupt_group(self, timeout: float = 20.0) -> int:
+        """SIGINT to its whole process group (a Ctrl-C in its terminal), wait for the exit; the exit code."""
+        if self.popen.poll() is None:
+            os.killpg(self.popen.pid, signal.SIGINT)
+        return self.stop(timeout=timeout)
 
     def stop(self, sig: int = signal.SIGINT, timeout: float = 20.0) -> int:
         """Send `sig`, wait for the exit; the exit code."""

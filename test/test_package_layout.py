@@ -16,6 +16,7 @@ from importlib.metadata import entry_points
 from pathlib import Path
 
 import pytest
+from ros2_cli import colcon_install, install_env
 
 from uav_attitude_est.tools.config_files import config_files
 
@@ -26,21 +27,7 @@ NODES = ("kf_estimator", "inclinometer", "imu_characterizer")
 
 @pytest.fixture(scope="module")
 def install(tmp_path_factory) -> Path:
-    base = tmp_path_factory.mktemp("colcon")
-    colcon = Path(sys.executable).parent / "colcon"
-    argv = [str(colcon) if colcon.exists() else "colcon", "--log-base", str(base / "log"), "build"]
-    argv += ["--paths", str(ROOT), "--build-base", str(base / "build"), "--install-base", str(base / "install")]
-    result = subprocess.run(argv, capture_output=True, text=True, timeout=300, cwd=base)
-    assert result.returncode == 0, result.stdout + result.stderr
-    assert f"Finished <<< {PACKAGE}" in result.stdout
-    return base / "install"
-
-
-def _install_env(install: Path) -> dict[str, str]:
-    """The environment `source install/setup.sh` gives, as colcon wrote it."""
-    script = f". {install / 'setup.sh'} && env -0"
-    out = subprocess.run(["sh", "-c", script], capture_output=True, check=True, env=dict(os.environ)).stdout
-    return dict(item.split("=", 1) for item in out.decode().split("\0") if "=" in item)
+    return colcon_install(tmp_path_factory.mktemp("colcon"))
 
 
 def test_colcon_install_space_has_what_ros2_run_needs(install):
@@ -49,14 +36,14 @@ def test_colcon_install_space_has_what_ros2_run_needs(install):
     share = prefix / "share" / PACKAGE
     assert (share / "package.xml").is_file()
     assert sorted(p.name for p in (share / "config").iterdir()) == sorted(config_files())
-    assert sorted(p.name for p in (share / "launch").iterdir()) == ["characterizer.launch.py", "estimator.launch.py"]
+    assert sorted(p.name for p in (share / "launch").iterdir()) == sorted(p.name for p in (ROOT / "launch").iterdir())
     for node in NODES:
         exe = prefix / "lib" / PACKAGE / node
         assert exe.is_file() and os.access(exe, os.X_OK), exe
 
 
 def test_installed_executable_found_like_ros2_run_starts_and_checks_parameters(install):
-    env = _install_env(install)
+    env = install_env(install)
     assert str(install / PACKAGE) in env["AMENT_PREFIX_PATH"].split(os.pathsep)
     # ros2 run: package prefix from the ament index, then <prefix>/lib/<package>/<executable>
     lookup = f"from ament_index_python.packages import get_package_prefix; print(get_package_prefix('{PACKAGE}'))"
@@ -92,7 +79,7 @@ def test_console_scripts():
     scripts = {e.name: e.value for e in entry_points(group="console_scripts") if e.value.startswith(f"{PACKAGE}.")}
     for node in NODES:
         assert scripts[node] == f"{PACKAGE}.nodes.{node}:main"
-    assert scripts[PACKAGE] == f"{PACKAGE}.cli:main"
+    assert scripts[PACKAGE] == f"{PACKAGE}.tools.cli:main"
 
 
 def test_config_files_are_the_generated_defaults():
