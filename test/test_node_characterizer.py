@@ -120,7 +120,7 @@ def test_the_file_configures_kf_estimator_and_inclinometer(harness, tmp_path):
         for name, value in values.items():
             got = kf.get_parameter(name).value
             assert list(got) == value if isinstance(value, list) else got == value, name
-        assert kf.handler.config.params["batista"].accel_noise == values["batista.accel_noise"]
+        assert kf.config.params["batista"].accel_noise == values["batista.accel_noise"]
         inclinometer = Inclinometer(context=loaded.context)
         assert list(inclinometer.config.calibration.accel_bias) == values["accel_bias"]
         kf.destroy_node()

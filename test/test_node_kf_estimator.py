@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import re
+import threading
 
 import numpy as np
 import pytest
@@ -104,6 +105,7 @@ def test_refused_samples_are_counted_not_fatal(harness, bag):
 
 def test_run_time_parameters(harness, bag):
     node = harness.add(KfEstimator(context=harness.context, parameter_overrides=RELIABLE_INPUT))
+    assert harness.spin_until(lambda: node.handler is not None)
     before = node.get_parameter("batista.accel_noise").value
     result = node.set_parameters([Parameter("batista.accel_noise", value=-1.0)])[0]
     assert not result.successful and "batista.accel_noise" in result.reason
@@ -122,6 +124,34 @@ def test_run_time_parameters(harness, bag):
     assert node.handler.filter.mode == "scalar" and not node.handler.filter.initialized
     # QoS is read once
     assert not node.set_parameters([Parameter("reliability", value="best_effort")])[0].successful
+    # arrays are reported as the list that was set (rclpy hands them over as array('d', ...))
+    result = node.set_parameters([Parameter("scalar.measurement_noise", value=[0.1, 0.0])])[0]
+    assert not result.successful
+    must = "must be a list of 2 floating-point numbers, > 0 [rad^2*s]"
+    assert result.reason == f"parameter 'scalar.measurement_noise' = [0.1, 0.0]: {must}"
+
+
+def test_start_up_answers_at_once_and_queues_samples_until_the_filter_is_ready(harness, bag, monkeypatch):
+    """The compiled step is made in a background thread (seconds on a first start): held here until released."""
+    import uav_attitude_est.nodes.kf_estimator as kf_estimator
+
+    release = threading.Event()
+    real_warm_up = kf_estimator.warm_up
+    monkeypatch.setattr(kf_estimator, "warm_up", lambda mode: (release.wait(30.0), real_warm_up(mode)))
+    monkeypatch.setattr(kf_estimator, "STARTUP_QUEUE", 150)
+    node = harness.add(KfEstimator(context=harness.context, parameter_overrides=RELIABLE_INPUT))
+    assert node.get_parameter("mode").value == "batista" and node.describe_parameter("mode").description
+    assert node.set_parameters([Parameter("batista.accel_noise", value=0.5)])[0].successful
+    messages = imu_messages(bag)[:200]
+    harness.publish(messages, {})
+    assert harness.spin_until(lambda: node.dropped_at_start == 50)
+    assert node.handler is None and len(node.queued) == 150 and not harness.received["/attitude_est"]
+    release.set()
+    assert harness.spin_until(lambda: len(harness.received["/attitude_est"]) == 150)
+    # the newest 150 samples, in order, through the filter with the parameter set meanwhile
+    imu = read_imu(bag)
+    batch = estimate(imu.t[50:200], imu.gyro[50:200], imu.accel[50:200], mode="batista", accel_noise=0.5)
+    np.testing.assert_array_equal(_quaternions(harness.received["/attitude_est"]), batch.quaternion)
 
 
 @pytest.mark.parametrize(

@@ -4,12 +4,20 @@ Subscribes `imu/data_raw` (sensor_msgs/Imu); publishes `attitude_est`, `gyro_bia
 and `roll_pitch` (kf_handler.OUTPUT_TOPICS). Parameters: kf_handler.SPECS. Noise parameters and
 the mode change at run time (a mode change starts a new filter); QoS parameters are read once.
 
+Start-up: the node, its parameters and its subscription exist at once; the core's compiled step is
+compiled (or loaded from numba's cache) in a background thread. Samples arriving meanwhile are
+queued (up to STARTUP_QUEUE, the oldest dropped and counted beyond) and processed, in order, when
+the filter is ready ("filter ready" is logged).
+
     ros2 run uav_attitude_est kf_estimator --ros-args -p mode:=batista
 """
 
 from __future__ import annotations
 
 import sys
+import threading
+import time
+from collections import deque
 from typing import Any
 
 from rclpy.node import Node
@@ -22,6 +30,7 @@ from uav_attitude_est.nodes.runtime import input_qos, run_node
 
 NAME = "kf_estimator"
 OUTPUT_QOS_DEPTH = 10
+STARTUP_QUEUE = 20000  # samples kept while the filter compiles: 20 s at 1 kHz (cold compile: about 8 s)
 
 
 class KfEstimator(Node):
@@ -29,22 +38,65 @@ class KfEstimator(Node):
 
     def __init__(self, **node_options: Any) -> None:
         super().__init__(NAME, **node_options)
-        config, _ = configure(self, SPECS, kf_config, self._reconfigure)
-        warm_up(config.mode)
-        self.handler = KfHandler(config)
+        self.config, _ = configure(self, SPECS, kf_config, self._reconfigure)
+        self.handler: KfHandler | None = None  # made when the compiled step is ready
+        self.queued: deque[Imu] = deque(maxlen=STARTUP_QUEUE)
+        self.dropped_at_start = 0  # samples beyond STARTUP_QUEUE while compiling
         self._outputs = {
             topic: self.create_publisher(msg_type, topic, OUTPUT_QOS_DEPTH) for topic, msg_type in OUTPUT_TOPICS.items()
         }
-        self.create_subscription(Imu, INPUT_TOPIC, self._on_imu, input_qos(config.reliability, config.qos_depth))
-        self.get_logger().info(f"ready, mode {config.mode!r}: {config.params[config.mode]}")
+        self.create_subscription(
+            Imu, INPUT_TOPIC, self._on_imu, input_qos(self.config.reliability, self.config.qos_depth)
+        )
+        self._compiled = self.create_guard_condition(self._on_compiled)
+        self._compile_error: BaseException | None = None
+        self._compile_seconds = 0.0
+        threading.Thread(target=self._compile, args=(self.config.mode,), daemon=True).start()
+        self.get_logger().info(
+            f"started, mode {self.config.mode!r}: {self.config.params[self.config.mode]}; "
+            "compiling the filter (or loading it from numba's cache), input queued until it is ready"
+        )
+
+    def _compile(self, mode: str) -> None:
+        """Background thread: compile the mode's step, then wake the executor (`_on_compiled`)."""
+        start = time.perf_counter()
+        try:
+            warm_up(mode)
+        except BaseException as exc:  # noqa: BLE001 - handed to the executor thread, raised there
+            self._compile_error = exc
+        self._compile_seconds = time.perf_counter() - start
+        self._compiled.trigger()
+
+    def _on_compiled(self) -> None:
+        """In the executor: make the handler, process the queued samples in order."""
+        if self._compile_error is not None:
+            raise self._compile_error
+        self.handler = KfHandler(self.config)  # a mode set meanwhile compiles at its first sample
+        queued = len(self.queued)
+        while self.queued:
+            self._process(self.queued.popleft())
+        self.get_logger().info(
+            f"filter ready, mode {self.config.mode!r} ({self._compile_seconds:.1f} s to compile or load); "
+            f"{queued} queued sample(s) processed, {self.dropped_at_start} dropped"
+        )
 
     def _reconfigure(self, config: KfConfig) -> None:
-        if self.handler.reconfigure(config):
+        self.config = config
+        if self.handler is None:
+            self.get_logger().info(f"mode {config.mode!r}, {config.params[config.mode]}: applied when ready")
+        elif self.handler.reconfigure(config):
             self.get_logger().info(f"mode changed to {config.mode!r}: new filter, {config.params[config.mode]}")
         else:
             self.get_logger().info(f"parameters of {config.mode!r} now {config.params[config.mode]}")
 
     def _on_imu(self, msg: Imu) -> None:
+        if self.handler is None:
+            self.dropped_at_start += len(self.queued) == STARTUP_QUEUE
+            self.queued.append(msg)
+            return
+        self._process(msg)
+
+    def _process(self, msg: Imu) -> None:
         refused, restarts = self.handler.refused, self.handler.restarts
         outputs = self.handler.handle(msg)
         if self.handler.restarts != restarts:

@@ -9,6 +9,7 @@ parameter); an accepted set is applied after rclpy has stored it.
 from __future__ import annotations
 
 import re
+from array import array
 from collections.abc import Callable, Iterable
 from typing import Any, Generic, TypeVar
 
@@ -60,6 +61,11 @@ def descriptor(spec: ParamSpec) -> ParameterDescriptor:
     return d
 
 
+def plain(value: Any) -> Any:
+    """A parameter value as the checks and messages see it: rclpy's array('d', ...) as a list."""
+    return value.tolist() if isinstance(value, array) else value
+
+
 def declare(node: Node, specs: Iterable[ParamSpec]) -> dict[str, Any]:
     """Declare every spec (overrides from the command line or params file apply); their values by name."""
     values = {}
@@ -68,7 +74,7 @@ def declare(node: Node, specs: Iterable[ParamSpec]) -> dict[str, Any]:
             parameter = node.declare_parameter(spec.name, spec.default, descriptor(spec))
         except ParameterException as exc:
             raise StartupError(_refusal(spec, str(exc).removesuffix(f": {spec.name}"))) from None
-        values[spec.name] = parameter.value
+        values[spec.name] = plain(parameter.value)
     return values
 
 
@@ -110,7 +116,7 @@ class ParameterGuard(Generic[Config]):
 
     def _check(self, parameters: list[Parameter]) -> SetParametersResult:
         candidate = dict(self._values)
-        candidate.update({p.name: p.value for p in parameters if p.name in self._values})
+        candidate.update({p.name: plain(p.value) for p in parameters if p.name in self._values})
         try:
             self._pending = self._build(candidate)
         except ValueError as exc:
@@ -119,7 +125,7 @@ class ParameterGuard(Generic[Config]):
         return SetParametersResult(successful=True)
 
     def _commit(self, parameters: list[Parameter]) -> None:
-        ours = {p.name: p.value for p in parameters if p.name in self._values}
+        ours = {p.name: plain(p.value) for p in parameters if p.name in self._values}
         self._values.update(ours)
         config, self._pending = self._pending, None
         if config is not None and ours:  # not for parameters of rclpy's own (use_sim_time)
