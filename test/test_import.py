@@ -158,7 +158,7 @@ def test_unknown_file_is_refused(tmp_path, capsys):
     mat = tmp_path / "x.mat"
     scipy.io.savemat(mat, {"something": np.zeros(3)})
     assert main(["import", str(mat), "--out", str(tmp_path)]) == 1
-    assert "not a BROAD, dfjimu or justa" in capsys.readouterr().err
+    assert "not a recording of a known format (BROAD trial, dfjimu trial, justa" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize(

@@ -1,5 +1,5 @@
 """Where IMU series come from and go to: rosbags I/O (`bags`), the ground-truth description of a bag
-(`groundtruth`), dataset importers (`datasets`), params files.
+(`groundtruth`), dataset importers (`importers`: one module per format behind one registry), params files.
 
 Layer rule (test/test_layers.py): may import `core`; rosbags and pyyaml; no rclpy, no matplotlib.
 """

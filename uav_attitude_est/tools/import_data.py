@@ -1,4 +1,4 @@
-"""`import`: real recordings (BROAD, dfjimu, justa .mat files) to bags with reference orientation."""
+"""`import`: real recordings (every format in `data.importers.IMPORTERS`) to bags with reference orientation."""
 
 from __future__ import annotations
 
@@ -8,10 +8,10 @@ import sys
 import tempfile
 from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
-from uav_attitude_est.data.bags import write_bag
+from uav_attitude_est.data.bags import ImuSeries, write_bag
 from uav_attitude_est.data.compact import compress_bag
-from uav_attitude_est.data.datasets import Recording, frame_check, load_recording, reference_samples
 from uav_attitude_est.data.groundtruth import (
     IMU_FRAME_ID,
     IMU_TOPIC,
@@ -19,12 +19,23 @@ from uav_attitude_est.data.groundtruth import (
     mask_to_intervals,
     write_description,
 )
+from uav_attitude_est.data.importers import IMPORTERS, Recording, load, options
+from uav_attitude_est.data.importers.checks import FrameCheck, frame_check
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("files", nargs="+", type=Path, metavar="FILE.mat", help="BROAD, dfjimu or justa .mat files")
+    formats = "; ".join(f"{name}: {m.SUMMARY}" for name, m in IMPORTERS.items())
+    parser.add_argument("files", nargs="+", type=Path, metavar="FILE", help=f"recordings, format detected ({formats})")
     parser.add_argument("--out", type=Path, default=Path("bags"), help="folder for the bags (default bags/)")
-    parser.add_argument("--sensor", type=int, choices=(1, 2), default=1, help="dfjimu: which IMU (default 1)")
+    for option, formats_taking_it in options().values():
+        parser.add_argument(
+            f"--{option.name.replace('_', '-')}",
+            dest=option.name,
+            type=option.type,
+            choices=option.choices,
+            default=None,
+            help=option.help + ("" if formats_taking_it[0] in option.help else f" ({', '.join(formats_taking_it)})"),
+        )
     parser.add_argument(
         "--trim",
         type=float,
@@ -46,7 +57,49 @@ def configure(parser: argparse.ArgumentParser) -> None:
         help="s added to the recording's time (default 0: the file's own times)",
     )
     parser.add_argument("--name", help="bag name (one file only; default <source>_<trial>)")
+    parser.add_argument("--licence", help="licence to record (your own log: e.g. CC-BY-4.0); default the dataset's")
     parser.add_argument("--no-compress", action="store_true", help="write plain mcap (default: zstd chunks)")
+
+
+def _checked(rec: Recording) -> tuple[FrameCheck | None, str]:
+    """The frame check against the reference, or (no truth: a PX4 log) against the autopilot's estimate."""
+    if len(rec.t_ref) > 1:
+        return frame_check(rec), "reference"
+    for topic, (t, q) in rec.orientations.items():
+        if len(t) > 1:
+            return frame_check(replace(rec, t_ref=t, q_ref=q, reference_at_imu_stamps=False)), topic
+    return None, "nothing"
+
+
+def description(rec: Recording, source_file: Path, shift: int, trim: tuple[float, float] | None) -> dict[str, Any]:
+    """The bag's `ground_truth.yaml`: source, licence, frames, counts, the frame check, the format's own entries."""
+    check, against = _checked(rec)
+    info: dict[str, Any] = {
+        "source": f"{rec.source}: {source_file.name}",
+        "citation": rec.citation,
+        "licence": rec.licence,
+        "imu_frame": rec.imu_frame,
+        "rate_hz": rec.rate_hz,
+        "samples": int(len(rec.t)),
+        "reference_samples": int(len(rec.t_ref)),
+        "reference_stamps": "imu" if rec.reference_at_imu_stamps else "own",
+        "reference_shift_samples": shift,
+        "trim_s": list(trim) if trim else None,
+    }
+    if rec.reference_at_imu_stamps:
+        info["reference_missing"] = int(len(rec.t) - shift - len(rec.t_ref))
+    info.update(rec.info)
+    if check is not None:
+        info["frame_check"] = {
+            "against": against,
+            "rest_samples": check.rest_samples,
+            "up_angle_at_rest_deg": round(check.up_angle_at_rest_deg, 3),
+            "reference_lead_samples": check.rate_lag_samples,
+            "rate_correlation": round(check.rate_correlation, 4),
+        }
+    if rec.movement is not None:
+        info["movement_intervals"] = mask_to_intervals(rec.t, rec.movement)
+    return info
 
 
 def write_recording(
@@ -58,37 +111,19 @@ def write_recording(
     trim: tuple[float, float] | None = None,
 ) -> Path:
     """The bag of a recording: `/imu/data_raw` for every sample, `/ground_truth/orientation` where the
-    reference exists, its description (source, licence, conventions, frame check, movement intervals),
-    LICENSE (copied from the dataset) and ATTRIBUTION.md beside the bag's files."""
-    t_ref, q_ref = reference_samples(rec, shift)
-    check = frame_check(rec)
-    info = {
-        "source": f"{rec.source}: {source_file.name}" + (f" (IMU {rec.name[-1]})" if rec.source == "dfjimu" else ""),
-        "citation": rec.citation,
-        "licence": rec.licence,
-        "imu_frame": "flu",
-        "rate_hz": rec.rate_hz,
-        "samples": int(len(rec.imu.t)),
-        "reference_samples": int(len(t_ref)),
-        "reference_missing": int(len(rec.imu.t) - shift - len(t_ref)),
-        "reference_shift_samples": shift,
-        "trim_s": list(trim) if trim else None,
-        "conventions": "accel m/s^2, gyro rad/s; reference xyzw, IMU to z-up world (ENU for BROAD)",
-        "frame_check": {
-            "rest_samples": check.rest_samples,
-            "up_angle_at_rest_deg": round(check.up_angle_at_rest_deg, 3),
-            "reference_lead_samples": check.rate_lag_samples,
-            "rate_correlation": round(check.rate_correlation, 4),
-        },
-    }
-    if rec.movement is not None:
-        info["movement_intervals"] = mask_to_intervals(rec.imu.t, rec.movement)
+    reference exists, the format's further topics, its description (`description`), LICENSE (copied from
+    the dataset) and ATTRIBUTION.md beside the bag's files."""
+    rec = rec.reference_shifted(shift)
+    info = description(rec, source_file, shift, trim)
+    quaternions = {REFERENCE_TOPIC: (rec.t_ref, rec.q_ref)} if len(rec.t_ref) else {}
+    quaternions.update(rec.orientations)
     with tempfile.TemporaryDirectory() as tmp:
         target = Path(tmp) / "bag" if compress else path
         write_bag(
             target,
-            imu={IMU_TOPIC: replace(rec.imu, frame_id=IMU_FRAME_ID)},
-            quaternions={REFERENCE_TOPIC: (t_ref, q_ref)},
+            imu={IMU_TOPIC: ImuSeries(rec.t, rec.gyro, rec.accel, IMU_FRAME_ID)},
+            quaternions=quaternions,
+            vectors=rec.vectors,
         )
         write_description(target, info)
         if rec.licence_file is not None:
@@ -100,24 +135,20 @@ def write_recording(
 
 
 def _attribution(rec: Recording, source_file: Path, info: dict) -> str:
-    changes = [
-        "converted from MATLAB to a rosbag2 (mcap) bag by `uav_attitude_est import`",
-        "quaternions reordered to x, y, z, w; reference samples with NaN left out",
-    ]
-    if rec.source == "justa":
-        changes.append("accelerometer converted from g to m/s^2 (x 9.80665)")
+    changes = list(rec.changes) or [f"converted to a rosbag2 (mcap) bag by `uav_attitude_est import` ({rec.source})"]
     if info["trim_s"]:
         changes.append(f"trimmed to {info['trim_s'][0]:g} s <= t < {info['trim_s'][1]:g} s from the first sample")
     if info["reference_shift_samples"]:
         changes.append(f"reference delayed by {info['reference_shift_samples']} samples")
+    licence_text = " (text in LICENSE beside this file)" if rec.licence_file else ""
     lines = [
         f"# {rec.name}",
         "",
-        f"Source: {rec.source} dataset, file `{source_file.name}`.",
+        f"Source: {rec.source}, `{source_file.name}`.",
         "",
         f"Cite: {rec.citation}",
         "",
-        f"Licence: {rec.licence} (text in LICENSE beside this file).",
+        f"Licence: {rec.licence}{licence_text}.",
         "",
         "Changes:",
         *[f"- {c}" for c in changes],
@@ -131,25 +162,30 @@ def run(args: argparse.Namespace) -> int:
         print("import: --name needs a single file", file=sys.stderr)
         return 2
     args.out.mkdir(parents=True, exist_ok=True)
+    given = {name: getattr(args, name) for name in options()}
     for file in args.files:
         try:
-            rec = load_recording(file, sensor=args.sensor, start_stamp=args.start_stamp)
+            rec = load(file, args.start_stamp, **given)
+            if args.trim:
+                rec = rec.trimmed(*args.trim)
+            if args.licence:
+                rec = replace(rec, licence=args.licence)
+            path = args.out / (args.name or f"{rec.source}_{rec.name}")
+            if path.exists():
+                print(f"import: {path} exists; remove it first", file=sys.stderr)
+                return 1
+            write_recording(
+                rec, path, file, args.shift_reference, not args.no_compress, tuple(args.trim) if args.trim else None
+            )
         except (OSError, ValueError, KeyError) as exc:
             print(f"import: {file}: {exc}", file=sys.stderr)
             return 1
-        if args.trim:
-            rec = rec.trimmed(*args.trim)
-        path = args.out / (args.name or f"{rec.source}_{rec.name}")
-        if path.exists():
-            print(f"import: {path} exists; remove it first", file=sys.stderr)
-            return 1
-        write_recording(
-            rec, path, file, args.shift_reference, not args.no_compress, tuple(args.trim) if args.trim else None
-        )
-        check = frame_check(rec)
-        print(
-            f"{path}: {len(rec.imu.t)} IMU samples, {rec.licence}; at rest accel vs reference up: "
-            f"{check.up_angle_at_rest_deg:.2f} deg (median of {check.rest_samples}); reference leads the gyro "
-            f"by {check.rate_lag_samples} sample(s)"
-        )
+        check, against = _checked(rec)
+        summary = f"{path}: {len(rec.t)} IMU samples, {len(rec.t_ref)} reference samples, licence {rec.licence}"
+        if check is not None:
+            summary += (
+                f"; at rest accel vs {against} up: {check.up_angle_at_rest_deg:.2f} deg (median of "
+                f"{check.rest_samples}); {against} leads the gyro by {check.rate_lag_samples} sample(s)"
+            )
+        print(summary)
     return 0
