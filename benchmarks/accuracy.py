@@ -26,7 +26,7 @@ import numpy as np
 
 from uav_attitude_est import MODES, estimate
 from uav_attitude_est.core.rotations import inclination_error
-from uav_attitude_est.data.datasets import Recording, load_broad, load_dfjimu, load_justa
+from uav_attitude_est.data.importers import Recording, broad, dfjimu, justa
 
 DEFAULT_DATASETS = Path(__file__).resolve().parents[2] / "shared" / "datasets"
 DATASETS = ("broad", "dfjimu", "justa")
@@ -38,12 +38,12 @@ def load_datasets(root: Path, only: tuple[str, ...] = DATASETS) -> dict[str, lis
     """The recordings of each dataset under `root` (dfjimu: each trial's two IMUs as two recordings)."""
     found: dict[str, list[Recording]] = {}
     if "broad" in only:
-        found["broad"] = [load_broad(p) for p in sorted((root / "broad" / "data_mat").glob("*.mat"))]
+        found["broad"] = [broad.load(p) for p in sorted((root / "broad" / "data_mat").glob("*.mat"))]
     if "dfjimu" in only:
         paths = sorted((root / "dfjimu" / "data").glob("*.mat"))
-        found["dfjimu"] = [load_dfjimu(p, sensor) for p in paths for sensor in (1, 2)]
+        found["dfjimu"] = [dfjimu.load(p, sensor=sensor) for p in paths for sensor in (1, 2)]
     if "justa" in only:
-        found["justa"] = [load_justa(p) for p in sorted((root / "justa").glob("*.mat"))]
+        found["justa"] = [justa.load(p) for p in sorted((root / "justa").glob("*.mat"))]
     empty = [name for name, recs in found.items() if not recs]
     if empty:
         raise SystemExit(f"no recordings of {empty} under {root}")
