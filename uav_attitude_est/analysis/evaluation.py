@@ -4,6 +4,9 @@
   stamp, kept if the stamps differ by at most `tolerance` s (default 1 ms; estimates written at the
   IMU stamps, as `replay` and the node do, match the reference stamps exactly). Reference samples that
   are missing (not finite) or outside the bag's movement intervals (BROAD's mask) are not scored.
+  A reference at its own stamps (a simulator's ground truth at 125 Hz beside a 250 Hz IMU, EuRoC's) is
+  paired instead with the estimate interpolated at its stamps (`pair_by_interpolation`: slerp between
+  the two estimates around it, when they are at most `max_gap` s apart).
 - Errors: roll and pitch differences (wrapped to +-pi) in the convention of the IMU frame, and the
   inclination error of BROAD (`core.rotations.inclination_error`), heading-free.
 - Constant offset (seed section 2.1.6: the vehicle's and the inclinometer's calibrations differ by a
@@ -19,7 +22,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.spatial.transform import Rotation
+from scipy.spatial.transform import Rotation, Slerp
 
 from uav_attitude_est.core.rotations import (
     FLU_FROM_FRD,
@@ -31,6 +34,7 @@ from uav_attitude_est.core.rotations import (
 )
 
 DEFAULT_TOLERANCE = 1e-3  # s
+DEFAULT_MAX_GAP = 0.05  # s: the longest estimate interval slerped across
 
 
 @dataclass(frozen=True)
@@ -90,6 +94,34 @@ def pair_by_stamp(
     nearest = np.where(np.abs(t_ref[left] - t_est) <= np.abs(t_ref[right] - t_est), left, right)
     ok = (np.abs(t_ref[nearest] - t_est) <= tolerance) & np.all(np.isfinite(q_est), axis=1)
     return Pairs(t_est[ok], q_est[ok], q_ref[nearest[ok]])
+
+
+def pair_by_interpolation(
+    t_est: NDArray[np.float64],
+    q_est: NDArray[np.float64],
+    t_ref: NDArray[np.float64],
+    q_ref: NDArray[np.float64],
+    max_gap: float = DEFAULT_MAX_GAP,
+    score_mask: NDArray[np.bool_] | None = None,
+) -> Pairs:
+    """Pair each scored reference sample with the estimate slerped at its stamp (module docstring);
+    `Pairs.t` are then the reference stamps."""
+    t_ref = np.asarray(t_ref, dtype=float)
+    q_ref = np.asarray(q_ref, dtype=float)
+    keep_ref = np.all(np.isfinite(q_ref), axis=1)
+    if score_mask is not None:
+        keep_ref &= np.asarray(score_mask, dtype=bool)
+    t_est = np.asarray(t_est, dtype=float)
+    q_est = np.asarray(q_est, dtype=float)
+    ok_est = np.all(np.isfinite(q_est), axis=1)
+    t_est, q_est = t_est[ok_est], q_est[ok_est]
+    if len(t_est) < 2:
+        return Pairs(np.empty(0), np.empty((0, 4)), np.empty((0, 4)))
+    right = np.clip(np.searchsorted(t_est, t_ref), 1, len(t_est) - 1)
+    inside = (t_ref >= t_est[0]) & (t_ref <= t_est[-1]) & (t_est[right] - t_est[right - 1] <= max_gap)
+    keep = keep_ref & inside
+    q_at = Slerp(t_est, Rotation.from_quat(q_est))(t_ref[keep]).as_quat()
+    return Pairs(t_ref[keep], q_at, q_ref[keep])
 
 
 def tilt_offset(q_est: NDArray[np.float64], q_ref: NDArray[np.float64], prior: float = 1e-6) -> NDArray[np.float64]:

@@ -9,8 +9,8 @@ body vectors into NED; timestamps in microseconds (since boot, or since the epoc
   `delta_velocity / delta_velocity_dt`, stamped `timestamp_sample`): the same means, for a log with
   several IMUs (PX4 logs `vehicle_imu` at a low rate unless told otherwise).
 - Orientation: `vehicle_attitude` (PX4's estimator: a reference, not truth) and, in simulations,
-  `vehicle_attitude_groundtruth` (the simulator's truth); stamped `timestamp_sample` where the log has it
-  (the IMU sample the estimate is for), else `timestamp`.
+  `vehicle_attitude_groundtruth` (the simulator's truth); stamped `timestamp_sample` where the log sets it
+  (the IMU sample the estimate is for), else `timestamp`; one sample per stamp (the newest).
 - Clipping: `accelerometer_clipping`, `gyro_clipping` (`vehicle_imu`: `delta_velocity_clipping`,
   `delta_angle_clipping`) bit masks, bit i = axis i.
 
@@ -122,11 +122,17 @@ def _attitude(ulog: Any, name: str) -> tuple[NDArray[np.int64], NDArray[np.float
     d = _dataset(ulog, name)
     if d is None:
         return None
-    us = np.asarray(d.get("timestamp_sample", d["timestamp"]), dtype=np.int64)
+    us = np.asarray(d["timestamp"], dtype=np.int64)
+    if "timestamp_sample" in d:  # 0 where not set (the simulator's ground truth)
+        us = np.where(d["timestamp_sample"] > 0, np.asarray(d["timestamp_sample"], dtype=np.int64), us)
     q_ned_frd = xyzw(np.stack([np.asarray(d[f"q[{i}]"], dtype=float) for i in range(4)], axis=-1))
     q = quaternion_multiply(quaternion_multiply(ENU_FROM_NED, q_ned_frd), FLU_FROM_FRD)
     q /= np.linalg.norm(q, axis=1, keepdims=True)  # float32 in the log
-    return us, q
+    # one sample per stamp, in stamp order (the newest of repeated stamps)
+    order = np.argsort(us, kind="stable")
+    us, q = us[order], q[order]
+    last = np.append(us[1:] != us[:-1], True)
+    return us[last], q[last]
 
 
 def _rate(us: NDArray) -> float:
