@@ -10,7 +10,9 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-from uav_attitude_est.data.bags import ImuSeries, write_bag
+import numpy as np
+
+from uav_attitude_est.data.bags import write_bag
 from uav_attitude_est.data.compact import compress_bag
 from uav_attitude_est.data.groundtruth import (
     IMU_FRAME_ID,
@@ -63,31 +65,32 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 def _checked(rec: Recording) -> tuple[FrameCheck | None, str]:
     """The frame check against the reference, or (no truth: a PX4 log) against the autopilot's estimate."""
-    if len(rec.t_ref) > 1:
+    if len(rec.reference_samples()[0]) > 1:
         return frame_check(rec), "reference"
     for topic, (t, q) in rec.orientations.items():
         if len(t) > 1:
-            return frame_check(replace(rec, t_ref=t, q_ref=q, reference_at_imu_stamps=False)), topic
+            return frame_check(replace(rec, own_reference=(t, q))), topic
     return None, "nothing"
 
 
 def description(rec: Recording, source_file: Path, shift: int, trim: tuple[float, float] | None) -> dict[str, Any]:
     """The bag's `ground_truth.yaml`: source, licence, frames, counts, the frame check, the format's own entries."""
     check, against = _checked(rec)
+    t_ref, _ = rec.reference_samples()
     info: dict[str, Any] = {
         "source": f"{rec.source}: {source_file.name}",
         "citation": rec.citation,
         "licence": rec.licence,
         "imu_frame": rec.imu_frame,
         "rate_hz": rec.rate_hz,
-        "samples": int(len(rec.t)),
-        "reference_samples": int(len(rec.t_ref)),
-        "reference_stamps": "imu" if rec.reference_at_imu_stamps else "own",
+        "samples": int(len(rec.imu)),
+        "reference_samples": int(len(t_ref)),
+        "reference_stamps": "imu" if rec.own_reference is None else "own",
         "reference_shift_samples": shift,
         "trim_s": list(trim) if trim else None,
     }
-    if rec.reference_at_imu_stamps:
-        info["reference_missing"] = int(len(rec.t) - shift - len(rec.t_ref))
+    if rec.own_reference is None:
+        info["reference_missing"] = int(len(rec.imu) - shift - len(t_ref))
     info.update(rec.info)
     if check is not None:
         info["frame_check"] = {
@@ -95,10 +98,10 @@ def description(rec: Recording, source_file: Path, shift: int, trim: tuple[float
             "rest_samples": check.rest_samples,
             "up_angle_at_rest_deg": round(check.up_angle_at_rest_deg, 3),
             "reference_lead_samples": check.rate_lag_samples,
-            "rate_correlation": round(check.rate_correlation, 4),
+            "rate_correlation": round(check.rate_correlation, 4) if np.isfinite(check.rate_correlation) else None,
         }
     if rec.movement is not None:
-        info["movement_intervals"] = mask_to_intervals(rec.t, rec.movement)
+        info["movement_intervals"] = mask_to_intervals(rec.imu.t, rec.movement)
     return info
 
 
@@ -115,13 +118,14 @@ def write_recording(
     the dataset) and ATTRIBUTION.md beside the bag's files."""
     rec = rec.reference_shifted(shift)
     info = description(rec, source_file, shift, trim)
-    quaternions = {REFERENCE_TOPIC: (rec.t_ref, rec.q_ref)} if len(rec.t_ref) else {}
+    t_ref, q_ref = rec.reference_samples()
+    quaternions = {REFERENCE_TOPIC: (t_ref, q_ref)} if len(t_ref) else {}
     quaternions.update(rec.orientations)
     with tempfile.TemporaryDirectory() as tmp:
         target = Path(tmp) / "bag" if compress else path
         write_bag(
             target,
-            imu={IMU_TOPIC: ImuSeries(rec.t, rec.gyro, rec.accel, IMU_FRAME_ID)},
+            imu={IMU_TOPIC: replace(rec.imu, frame_id=IMU_FRAME_ID, reference=None)},
             quaternions=quaternions,
             vectors=rec.vectors,
         )
@@ -181,7 +185,10 @@ def run(args: argparse.Namespace) -> int:
             print(f"import: {file}: {exc}", file=sys.stderr)
             return 1
         check, against = _checked(rec)
-        summary = f"{path}: {len(rec.t)} IMU samples, {len(rec.t_ref)} reference samples, licence {rec.licence}"
+        summary = (
+            f"{path}: {len(rec.imu)} IMU samples, {len(rec.reference_samples()[0])} reference samples, "
+            f"licence {rec.licence}"
+        )
         if check is not None:
             summary += (
                 f"; at rest accel vs {against} up: {check.up_angle_at_rest_deg:.2f} deg (median of "

@@ -1,9 +1,9 @@
 """What every importer returns (`Recording`) and declares (`Option`), and the helpers they share.
 
-A `Recording`: SI units, IMU samples at their own stamps, a reference orientation at ITS own stamps
-(scalar-last x, y, z, w, rotating IMU vectors into a z-up world: the convention of
-sensor_msgs/Imu.orientation), further series a format carries (PX4's own estimate, clipping flags),
-the source's citation and licence, and the description entries the bag's `ground_truth.yaml` gets.
+A `Recording`: SI units, the IMU samples (`core.series.ImuSeries`), a reference orientation (scalar-last
+x, y, z, w, rotating IMU vectors into a z-up world: the convention of sensor_msgs/Imu.orientation) at the
+IMU stamps or at its own, further series a format carries (PX4's own estimate, clipping flags), the
+source's citation and licence, and the description entries the bag's `ground_truth.yaml` gets.
 """
 
 from __future__ import annotations
@@ -14,6 +14,9 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.spatial.transform import Rotation, Slerp
+
+from uav_attitude_est.core.series import ImuSeries
 
 
 @dataclass(frozen=True)
@@ -31,23 +34,20 @@ class Option:
 class Recording:
     """A real recording.
 
-    `t` (N,) s, `gyro` (N, 3) rad/s, `accel` (N, 3) m/s^2 in `imu_frame` axes; `t_ref` (M,) s, `q_ref` (M, 4)
-    xyzw IMU-to-world, finite, at their own stamps (`reference_at_imu_stamps`: each of them is one of `t`);
-    `movement` (N,) bool or None (no mask); `orientations` / `vectors`: further topics {name: (t, values)};
-    `info`: entries for the bag's description.
+    `imu`: the samples (`core.series.ImuSeries`, `imu_frame` axes), with `imu.reference` the reference at the
+    IMU stamps (NaN rows where missing) when the format stamps it so; a reference at its OWN stamps (a
+    simulator's 125 Hz truth beside a 250 Hz IMU, EuRoC's) is `own_reference` = (t, q) instead, and
+    `imu.reference` is None. `movement` (N,) bool or None (no mask); `orientations` / `vectors`: further
+    topics {name: (t, values)}; `info`: entries for the bag's description.
     """
 
     name: str
     source: str
-    t: NDArray[np.float64]
-    gyro: NDArray[np.float64]
-    accel: NDArray[np.float64]
-    t_ref: NDArray[np.float64]
-    q_ref: NDArray[np.float64]
+    imu: ImuSeries
     citation: str
     licence: str
     licence_file: Path | None
-    reference_at_imu_stamps: bool = True
+    own_reference: tuple[NDArray, NDArray] | None = None
     movement: NDArray[np.bool_] | None = None
     rate_hz: float | None = None  # nominal rate of uniformly sampled recordings
     imu_frame: str = "flu"
@@ -56,54 +56,51 @@ class Recording:
     info: dict[str, Any] = field(default_factory=dict)
     changes: tuple[str, ...] = ()  # what the importer changed, for ATTRIBUTION.md
 
+    def reference_samples(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """(t, q) of the reference samples that exist: what the reference topic holds."""
+        return self.own_reference if self.own_reference is not None else self.imu.reference_samples()
+
+    def reference_at_imu(self) -> NDArray[np.float64] | None:
+        """(N, 4) reference at the IMU stamps, NaN where missing (an own-stamped one slerped, NaN outside it)."""
+        if self.own_reference is None:
+            return self.imu.reference
+        t_ref, q_ref = self.own_reference
+        if len(t_ref) < 2:
+            return None
+        out = np.full((len(self.imu), 4), np.nan)
+        inside = (self.imu.t >= t_ref[0]) & (self.imu.t <= t_ref[-1])
+        out[inside] = Slerp(t_ref, Rotation.from_quat(q_ref))(self.imu.t[inside]).as_quat()
+        return out
+
     def trimmed(self, start: float, stop: float) -> Recording:
         """The samples (of every series) with `start <= t - t[0] < stop` (s from the first IMU sample)."""
-        t0 = self.t[0]
+        t0 = self.imu.t[0]
 
-        def cut(t: NDArray, *values: NDArray) -> tuple:
+        def cut(t: NDArray, values: NDArray) -> tuple[NDArray, NDArray]:
             keep = (t - t0 >= start) & (t - t0 < stop)
-            return (t[keep], *(v[keep] for v in values))
+            return t[keep], values[keep]
 
-        t, gyro, accel = cut(self.t, self.gyro, self.accel)
-        t_ref, q_ref = cut(self.t_ref, self.q_ref)
-        movement = None if self.movement is None else cut(self.t, self.movement)[1]
         return replace(
             self,
-            t=t,
-            gyro=gyro,
-            accel=accel,
-            t_ref=t_ref,
-            q_ref=q_ref,
-            movement=movement,
+            imu=self.imu.between(start, stop),
+            own_reference=None if self.own_reference is None else cut(*self.own_reference),
+            movement=None if self.movement is None else cut(self.imu.t, self.movement)[1],
             orientations={k: cut(*v) for k, v in self.orientations.items()},
             vectors={k: cut(*v) for k, v in self.vectors.items()},
         )
 
     def reference_shifted(self, samples: int) -> Recording:
-        """The reference delayed by `samples` IMU samples (reference at IMU sample k gets the stamp of k + n),
+        """The reference delayed by `samples` IMU samples (the reference of IMU sample k moves to k + n),
         for a reference that leads the IMU (BROAD: 1-2 samples, see `checks.frame_check`)."""
         if samples == 0:
             return self
-        if not self.reference_at_imu_stamps:
+        if self.imu.reference is None:
             raise ValueError("a reference shift in samples needs a reference at the IMU stamps")
-        if samples < 0 or samples >= len(self.t):
-            raise ValueError(f"shift {samples!r}: must be 0 <= shift < {len(self.t)} samples")
-        index = np.searchsorted(self.t, self.t_ref) + samples
-        keep = index < len(self.t)
-        return replace(self, t_ref=self.t[index[keep]], q_ref=self.q_ref[keep])
-
-    def reference_at_imu(self) -> NDArray[np.float64]:
-        """(N, 4) reference at the IMU stamps: the sample at the same stamp, NaN where there is none
-        (for a reference at its own stamps: slerp between its samples, NaN outside them)."""
-        out = np.full((len(self.t), 4), np.nan)
-        if self.reference_at_imu_stamps:
-            out[np.searchsorted(self.t, self.t_ref)] = self.q_ref
-            return out
-        from scipy.spatial.transform import Rotation, Slerp
-
-        inside = (self.t >= self.t_ref[0]) & (self.t <= self.t_ref[-1])
-        out[inside] = Slerp(self.t_ref, Rotation.from_quat(self.q_ref))(self.t[inside]).as_quat()
-        return out
+        if samples < 0 or samples >= len(self.imu):
+            raise ValueError(f"shift {samples!r}: must be 0 <= shift < {len(self.imu)} samples")
+        shifted = np.full_like(self.imu.reference, np.nan)
+        shifted[samples:] = self.imu.reference[:-samples]
+        return replace(self, imu=replace(self.imu, reference=shifted))
 
 
 MAT_CONVERTED = "converted from MATLAB to a rosbag2 (mcap) bag by `uav_attitude_est import`"
@@ -113,12 +110,6 @@ def xyzw(q_wxyz: NDArray[np.float64]) -> NDArray[np.float64]:
     """Scalar-first quaternions (as the datasets store them) reordered to scalar-last."""
     q = np.asarray(q_wxyz, dtype=float)
     return np.ascontiguousarray(q[:, [1, 2, 3, 0]])
-
-
-def finite_reference(t: NDArray, q: NDArray) -> tuple[NDArray, NDArray]:
-    """The reference samples that exist (tracking lost: NaN rows left out)."""
-    ok = np.all(np.isfinite(q), axis=1)
-    return np.asarray(t, dtype=float)[ok], np.ascontiguousarray(q[ok])
 
 
 def find_licence(path: Path, names: tuple[str, ...]) -> Path | None:

@@ -12,7 +12,8 @@ from pathlib import Path
 import numpy as np
 import scipy.io
 
-from uav_attitude_est.data.importers.base import MAT_CONVERTED, Recording, find_licence, finite_reference, xyzw
+from uav_attitude_est.core.series import ImuSeries
+from uav_attitude_est.data.importers.base import MAT_CONVERTED, Recording, find_licence, xyzw
 
 NAME = "broad"
 SUMMARY = "BROAD trial (.mat: imu_acc, imu_gyr, opt_quat, movement)"
@@ -31,15 +32,11 @@ def load(path: Path, start_stamp: float = 0.0) -> Recording:
     d = scipy.io.loadmat(path)
     rate = float(np.asarray(d["sampling_rate"]).ravel()[0])
     t = start_stamp + np.arange(len(d["imu_acc"])) / rate
-    t_ref, q_ref = finite_reference(t, xyzw(d["opt_quat"]))
+    gyro, accel = np.asarray(d["imu_gyr"], dtype=float), np.asarray(d["imu_acc"], dtype=float)
     return Recording(
         name=path.stem,
         source=NAME,
-        t=t,
-        gyro=np.asarray(d["imu_gyr"], dtype=float),
-        accel=np.asarray(d["imu_acc"], dtype=float),
-        t_ref=t_ref,
-        q_ref=q_ref,
+        imu=ImuSeries(t, gyro, accel, reference=xyzw(d["opt_quat"])),
         movement=np.asarray(d["movement"]).ravel().astype(bool),
         citation=CITATION,
         licence="CC-BY-4.0",

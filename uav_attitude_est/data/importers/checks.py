@@ -30,23 +30,26 @@ def frame_check(rec: Recording, rest_gyro: float = 0.05, max_lag: int = 5) -> Fr
     the lag of the best correlation (in samples, positive when the reference leads the IMU) is returned.
     """
     q_ref = rec.reference_at_imu()
+    if q_ref is None:
+        raise ValueError(f"{rec.name}: no reference to check")
     ok = np.all(np.isfinite(q_ref), axis=1)
     up = rotate_to_imu(np.where(ok[:, None], q_ref, [0.0, 0.0, 0.0, 1.0]), [0.0, 0.0, 1.0])
-    direction = rec.accel / np.linalg.norm(rec.accel, axis=1, keepdims=True)
-    rest = ok & (np.linalg.norm(rec.gyro, axis=1) < rest_gyro)
+    direction = rec.imu.accel / np.linalg.norm(rec.imu.accel, axis=1, keepdims=True)
+    rest = ok & (np.linalg.norm(rec.imu.gyro, axis=1) < rest_gyro)
     angle = np.degrees(np.arccos(np.clip(np.sum(up * direction, axis=1), -1.0, 1.0)))
     best = (0, -np.inf)
     correlations = {}
     for conjugate in (False, True):
         q = quaternion_conjugate(q_ref) if conjugate else q_ref
-        rates = _body_rates(rec.t, q)
+        rates = _body_rates(rec.imu.t, q)
         for lag in range(-max_lag, max_lag + 1):
             # reference interval k..k+1 against gyro sample k + 1 + lag: lag > 0 when the reference leads
-            g = np.roll(rec.gyro, -lag, axis=0)[1:]
+            g = np.roll(rec.imu.gyro, -lag, axis=0)[1:]
             valid = np.all(np.isfinite(rates), axis=1)
             valid[: abs(lag) + 1] = False
             valid[len(valid) - abs(lag) - 1 :] = False
-            c = float(np.corrcoef(rates[valid].ravel(), g[valid].ravel())[0, 1])
+            with np.errstate(invalid="ignore", divide="ignore"):  # no rotation at all: no correlation (NaN)
+                c = float(np.corrcoef(rates[valid].ravel(), g[valid].ravel())[0, 1])
             correlations[(conjugate, lag)] = c
             if not conjugate and c > best[1]:
                 best = (lag, c)

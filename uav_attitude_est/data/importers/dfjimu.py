@@ -11,7 +11,8 @@ from pathlib import Path
 import numpy as np
 import scipy.io
 
-from uav_attitude_est.data.importers.base import MAT_CONVERTED, Option, Recording, find_licence, finite_reference, xyzw
+from uav_attitude_est.core.series import ImuSeries
+from uav_attitude_est.data.importers.base import MAT_CONVERTED, Option, Recording, find_licence, xyzw
 
 NAME = "dfjimu"
 SUMMARY = "dfjimu trial (.mat: data.sensorData, data.ref, data.rate), one of its two IMUs"
@@ -34,15 +35,11 @@ def load(path: Path, start_stamp: float = 0.0, sensor: int = 1) -> Recording:
     sensors = np.asarray(data.sensorData, dtype=float)
     col = 6 * (sensor - 1)
     t = start_stamp + np.arange(len(sensors)) / rate
-    t_ref, q_ref = finite_reference(t, xyzw(np.asarray(data.ref, dtype=float)[:, 4 * (sensor - 1) : 4 * sensor]))
+    reference = xyzw(np.asarray(data.ref, dtype=float)[:, 4 * (sensor - 1) : 4 * sensor])
     return Recording(
         name=f"{path.stem}_imu{sensor}",
         source=NAME,
-        t=t,
-        gyro=sensors[:, col + 3 : col + 6].copy(),
-        accel=sensors[:, col : col + 3].copy(),
-        t_ref=t_ref,
-        q_ref=q_ref,
+        imu=ImuSeries(t, sensors[:, col + 3 : col + 6].copy(), sensors[:, col : col + 3].copy(), reference=reference),
         citation=CITATION,
         licence="MIT",
         licence_file=find_licence(path, ("LICENSE",)),

@@ -22,7 +22,8 @@ from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
 from uav_attitude_est.core.rotations import quaternion_multiply
-from uav_attitude_est.data.importers.base import Recording, find_licence, finite_reference, xyzw
+from uav_attitude_est.core.series import ImuSeries
+from uav_attitude_est.data.importers.base import Recording, find_licence, xyzw
 
 NAME = "euroc"
 SUMMARY = "EuRoC/ASL sequence folder (mav0/imu0/data.csv, mav0/state_groundtruth_estimate0/data.csv)"
@@ -78,21 +79,18 @@ def load(path: Path, start_stamp: float = 0.0) -> Recording:
         truth_ns, truth = _csv(truth_file, 17)
         q_rb = xyzw(truth[:, 3:7])
         q_rb /= np.linalg.norm(q_rb, axis=1, keepdims=True)
-        t_ref, q_ref = finite_reference(start_stamp + truth_ns * 1e-9, quaternion_multiply(q_rb, q_bs))
-        at_imu = bool(np.isin(truth_ns, imu_ns).all())
+        q_ref = quaternion_multiply(q_rb, q_bs)
+        ok = np.all(np.isfinite(q_ref), axis=1)
+        own_reference = (start_stamp + truth_ns[ok] * 1e-9, q_ref[ok])
     else:
-        t_ref, q_ref, at_imu = np.empty(0), np.empty((0, 4)), True
+        own_reference = None
     sequence = mav0.parent if mav0.name == "mav0" else mav0
     licence_file = find_licence(mav0 / IMU_CSV.parent, ("LICENSE", "LICENSE.txt"))  # in mav0/ or the sequence
     return Recording(
         name=sequence.name,
         source=NAME,
-        t=start_stamp + imu_ns * 1e-9,
-        gyro=imu[:, 0:3].copy(),
-        accel=imu[:, 3:6].copy(),
-        t_ref=t_ref,
-        q_ref=q_ref,
-        reference_at_imu_stamps=at_imu,
+        imu=ImuSeries(start_stamp + imu_ns * 1e-9, imu[:, 0:3].copy(), imu[:, 3:6].copy()),
+        own_reference=own_reference,
         citation=CITATION,
         licence="see LICENSE" if licence_file else "not stated (see the dataset's terms)",
         licence_file=licence_file,

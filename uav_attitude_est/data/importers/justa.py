@@ -12,7 +12,8 @@ import numpy as np
 import scipy.io
 
 from uav_attitude_est.core.params import STANDARD_GRAVITY
-from uav_attitude_est.data.importers.base import MAT_CONVERTED, Recording, find_licence, finite_reference, xyzw
+from uav_attitude_est.core.series import ImuSeries
+from uav_attitude_est.data.importers.base import MAT_CONVERTED, Recording, find_licence, xyzw
 
 NAME = "justa"
 SUMMARY = "justa AHRS dataset (.mat: time, Accelerometer in g, Gyroscope, qViconReference)"
@@ -31,15 +32,11 @@ def detect(path: Path) -> bool:
 def load(path: Path, start_stamp: float = 0.0) -> Recording:
     d = scipy.io.loadmat(path, squeeze_me=True)
     t = start_stamp + np.asarray(d["time"], dtype=float)
-    t_ref, q_ref = finite_reference(t, xyzw(d["qViconReference"]))
+    accel = np.asarray(d["Accelerometer"], dtype=float) * STANDARD_GRAVITY
     return Recording(
         name=path.stem,
         source=NAME,
-        t=t,
-        gyro=np.asarray(d["Gyroscope"], dtype=float),
-        accel=np.asarray(d["Accelerometer"], dtype=float) * STANDARD_GRAVITY,
-        t_ref=t_ref,
-        q_ref=q_ref,
+        imu=ImuSeries(t, np.asarray(d["Gyroscope"], dtype=float), accel, reference=xyzw(d["qViconReference"])),
         citation=CITATION,
         licence="MIT",
         licence_file=find_licence(path, ("LICENSE.txt", "LICENSE")),

@@ -28,6 +28,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from uav_attitude_est.core.rotations import FLU_FROM_FRD, quaternion_multiply
+from uav_attitude_est.core.series import ImuSeries
 from uav_attitude_est.data.importers.base import Option, Recording, find_licence, xyzw
 
 NAME = "px4"
@@ -185,20 +186,13 @@ def load(path: Path, start_stamp: float = 0.0, instance: int | None = None) -> R
         "stamps": "microsecond log timestamps" + (f" + {start_stamp:g} s" if start_stamp else ""),
     }
     if truth is not None:
-        t_ref, q_ref = seconds(truth[0]), truth[1]
         topics["/ground_truth/orientation"] = _topic_info("vehicle_attitude_groundtruth", truth[0], us, "truth")
-    else:
-        t_ref, q_ref = np.empty(0), np.empty((0, 4))
     licence_file = find_licence(path, ("LICENSE.md", "LICENSE", "LICENSE.txt"))
     return Recording(
         name=path.stem,
         source=NAME,
-        t=t,
-        gyro=imu["gyro"] * FLU_SIGNS,
-        accel=imu["accel"] * FLU_SIGNS,
-        t_ref=t_ref,
-        q_ref=q_ref,
-        reference_at_imu_stamps=truth is None or bool(np.isin(truth[0], us).all()),
+        imu=ImuSeries(t, imu["gyro"] * FLU_SIGNS, imu["accel"] * FLU_SIGNS),
+        own_reference=None if truth is None else (seconds(truth[0]), truth[1]),
         citation=f"PX4 flight log {path.name} ({info['log']['sys_name']} on {info['log']['ver_hw']})",
         licence="see LICENSE" if licence_file else "not stated (your own log?)",
         licence_file=licence_file,
