@@ -11,7 +11,6 @@ from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
@@ -20,14 +19,12 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import Imu
 
-from uav_attitude_est.core.rotations import FLU_FROM_FRD, quaternion_multiply
+from uav_attitude_est.core.frames import attitude_in_frame, vectors_in_frame
 from uav_attitude_est.core.series import ImuSeries
 from uav_attitude_est.data.bags import iter_raw, write_bag
+from uav_attitude_est.data.topics import IMU_FRAME_ID, IMU_TOPIC, REFERENCE_TOPIC
 from uav_attitude_est.sim.rotating_body import rotating_body
 
-IMU_TOPIC = "/imu/data_raw"
-REFERENCE_TOPIC = "/ground_truth/orientation"
-FLU_TO_FRD_AXES = np.diag([1.0, -1.0, -1.0])
 RELIABLE = QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE)
 
 
@@ -36,13 +33,10 @@ def write_test_bag(
 ) -> Path:
     """A bag of a body turning about all axes (stamps from t = 1000 s), with its ground truth."""
     rec = rotating_body(rate, duration, gyro_bias=gyro_bias)
-    gyro, accel, q = rec.gyro, rec.accel, rec.reference
-    if frame == "frd":
-        gyro, accel = gyro @ FLU_TO_FRD_AXES.T, accel @ FLU_TO_FRD_AXES.T
-        q = quaternion_multiply(q, FLU_FROM_FRD)
     t = 1000.0 + rec.t
-    imu = ImuSeries(t, gyro, accel, "imu_link")
-    return write_bag(path, imu={IMU_TOPIC: imu}, quaternions={REFERENCE_TOPIC: (t, q)})
+    gyro, accel = vectors_in_frame(rec.gyro, frame), vectors_in_frame(rec.accel, frame)
+    imu = ImuSeries(t, gyro, accel, IMU_FRAME_ID, reference=attitude_in_frame(rec.reference, frame))
+    return write_bag(path, imu={IMU_TOPIC: imu}, quaternions={REFERENCE_TOPIC: imu.reference_samples()})
 
 
 def imu_messages(bag: Path) -> list[Imu]:

@@ -7,15 +7,16 @@ import numpy as np
 import pytest
 
 from uav_attitude_est.analysis.evaluation import Pairs, attitude_errors, pair_by_stamp, tilt_offset
+from uav_attitude_est.core.frames import FLU_FROM_FRD
 from uav_attitude_est.core.rotations import (
-    FLU_FROM_FRD,
     quaternion_conjugate,
     quaternion_multiply,
     roll_pitch_from_quaternion,
     tilt_quaternion,
 )
 from uav_attitude_est.data.bags import read_imu, read_quaternions, write_bag
-from uav_attitude_est.data.groundtruth import IMU_TOPIC, REFERENCE_TOPIC, write_description
+from uav_attitude_est.data.groundtruth import write_description
+from uav_attitude_est.data.topics import IMU_TOPIC, REFERENCE_TOPIC
 from uav_attitude_est.tools.cli import main
 
 BAGS = Path(__file__).resolve().parent.parent / "bags"

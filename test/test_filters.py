@@ -5,6 +5,7 @@ import pytest
 
 from uav_attitude_est import MODES, estimate, make_filter, make_params
 from uav_attitude_est.core import design
+from uav_attitude_est.core.frames import vectors_in_frame
 from uav_attitude_est.core.inclinometer import roll_pitch_from_accel
 from uav_attitude_est.core.params import STANDARD_GRAVITY as GRAVITY
 from uav_attitude_est.core.rotations import inclination_error, roll_pitch_from_quaternion, tilt_quaternion
@@ -155,13 +156,14 @@ def test_scalar_and_augmented_settle_on_the_care_gains(rate):
 @pytest.mark.parametrize("mode", MODES)
 def test_frd_imu_gives_the_same_attitude_in_its_own_convention(mode):
     rec = rotating_body(100, 10.0, GYRO_BIAS)
-    to_frd = np.array([1.0, -1.0, -1.0])  # FRD axes: FLU turned 180 deg about x
     flu = estimate(rec.t, rec.gyro, rec.accel, mode=mode)
-    frd = estimate(rec.t, rec.gyro * to_frd, rec.accel * to_frd, mode=mode, imu_frame="frd")
+    frd = estimate(
+        rec.t, vectors_in_frame(rec.gyro, "frd"), vectors_in_frame(rec.accel, "frd"), mode=mode, imu_frame="frd"
+    )
     np.testing.assert_allclose(frd.roll, flu.roll, atol=1e-12)
     np.testing.assert_allclose(frd.pitch, -flu.pitch, atol=1e-12)  # FRD pitch: nose up positive
     np.testing.assert_allclose(frd.quaternion, tilt_quaternion(flu.roll, -flu.pitch, "frd"), atol=1e-12)
-    np.testing.assert_allclose(frd.gyro_bias, flu.gyro_bias * to_frd, atol=1e-12)
+    np.testing.assert_allclose(frd.gyro_bias, vectors_in_frame(flu.gyro_bias, "frd"), atol=1e-12)
     # and the FRD accelerometer, level, reads -g on z (the seed's drone) while roll/pitch are zero
     level = estimate([0.0, 0.01], np.zeros((2, 3)), [[0, 0, -GRAVITY]] * 2, mode=mode, imu_frame="frd")
     assert level.roll[-1] == pytest.approx(0, abs=1e-12) and level.pitch[-1] == pytest.approx(0, abs=1e-12)
@@ -204,9 +206,8 @@ def test_parameters_are_checked_with_their_names():
 @pytest.mark.parametrize("frame", ["flu", "frd"])
 def test_a_given_initial_state_replaces_the_first_accelerometer_sample(mode, frame):
     rec = rotating_body(100, 10.0, GYRO_BIAS)
-    to_imu = np.array([1.0, -1.0, -1.0]) if frame == "frd" else np.ones(3)
-    gyro, accel = rec.gyro * to_imu, rec.accel * to_imu
-    bias = np.array(GYRO_BIAS) * to_imu
+    gyro, accel = vectors_in_frame(rec.gyro, frame), vectors_in_frame(rec.accel, frame)
+    bias = vectors_in_frame(GYRO_BIAS, frame)
     initial = {"roll": 0.5, "pitch": -0.2, "gyro_bias": bias}
     batch = estimate(rec.t, gyro, accel, mode=mode, initial=initial, imu_frame=frame)
     assert batch.roll[0] == pytest.approx(0.5) and batch.pitch[0] == pytest.approx(-0.2)

@@ -12,7 +12,8 @@ import scipy.io
 
 from uav_attitude_est.core.rotations import tilt_quaternion
 from uav_attitude_est.data.bags import read_imu, read_quaternions, topic_types
-from uav_attitude_est.data.groundtruth import REFERENCE_TOPIC, intervals_to_mask, read_description
+from uav_attitude_est.data.groundtruth import intervals_to_mask, read_description
+from uav_attitude_est.data.topics import REFERENCE_TOPIC
 from uav_attitude_est.tools.cli import main
 
 BAGS = Path(__file__).resolve().parent.parent / "bags"

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from uav_attitude_est.core.frames import FLU_FROM_FRD, FLU_FROM_FRD_MATRIX, attitude_in_frame, vectors_in_frame
 from uav_attitude_est.core.inclinometer import accel_bias_from_window, level_gravity_reading, roll_pitch_from_accel
 from uav_attitude_est.core.rotations import (
-    FLU_FROM_FRD,
     inclination_error,
     quaternion_multiply,
     roll_pitch_from_quaternion,
@@ -63,6 +63,19 @@ def test_frd_quaternion_is_flu_turned_about_x():
     np.testing.assert_allclose(q_frd, quaternion_multiply(q_flu, FLU_FROM_FRD), atol=1e-12)
     level = tilt_quaternion(0.0, 0.0, "frd")
     np.testing.assert_allclose(rotate_to_imu(level, [0, 0, G]), [0, 0, -G], atol=1e-12)  # FRD reads -g on z
+
+
+def test_the_frames_matrix_and_quaternion_are_one_rotation():
+    # 180 deg about x: the quaternion's rotation matrix is the axis flip, and an FRD IMU on the same body
+    # reads the FLU readings flipped, whatever the attitude
+    np.testing.assert_allclose(Rotation.from_quat(FLU_FROM_FRD).as_matrix(), FLU_FROM_FRD_MATRIX, atol=1e-15)
+    q_flu = tilt_quaternion(ROLL, PITCH, "flu")
+    up_flu = rotate_to_imu(q_flu, [0, 0, G])
+    np.testing.assert_allclose(
+        rotate_to_imu(attitude_in_frame(q_flu, "frd"), [0, 0, G]), vectors_in_frame(up_flu, "frd"), atol=1e-12
+    )
+    with pytest.raises(ValueError, match="imu_frame 'ned': must be 'flu' or 'frd'"):
+        vectors_in_frame(up_flu, "ned")
 
 
 def test_flu_quaternion_matches_scipy_zyx():

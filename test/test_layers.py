@@ -23,7 +23,7 @@ RULES = {
     "data": (("core",), ("rclpy", "matplotlib")),
     "sim": (("core", "data"), ("rclpy", "matplotlib")),
     "analysis": (("core", "data", "sim"), ("rclpy",)),
-    # nodes: params files (data.params_files) only, never the rosbags side of data
+    # nodes: of data only params files and topic names (data.params_files, data.topics), never its rosbags side
     "nodes": (("core", "data"), ("rosbags", "matplotlib")),
 }
 

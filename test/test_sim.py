@@ -10,10 +10,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from uav_attitude_est.core.frames import vectors_in_frame
 from uav_attitude_est.core.rotations import quaternion_conjugate, quaternion_multiply, rotate_to_imu
 from uav_attitude_est.core.stats import ImuWindowStats
 from uav_attitude_est.data.bags import read_imu, read_quaternions, read_vectors
-from uav_attitude_est.data.groundtruth import GYRO_BIAS_TOPIC, REFERENCE_TOPIC, read_description
+from uav_attitude_est.data.groundtruth import read_description
+from uav_attitude_est.data.topics import GYRO_BIAS_TOPIC, REFERENCE_TOPIC
 from uav_attitude_est.sim.experiments import EXPERIMENTS, SENSORS_A, SENSORS_B, SENSORS_C, experiment
 from uav_attitude_est.sim.simulate import simulate
 
@@ -125,7 +127,7 @@ def test_manoeuvres_are_physically_consistent(name):
 def test_frd_is_flu_turned_about_x():
     flu = simulate(experiment("E"), frame="flu", seed=5)
     frd = simulate(experiment("E"), frame="frd", seed=5)
-    d = np.diag([1.0, -1.0, -1.0])
+    d = np.diag([1.0, -1.0, -1.0])  # stated here independently of core.frames: y and z flip
     np.testing.assert_allclose(frd.motion.specific_force, flu.motion.specific_force)  # motion itself in FLU
     np.testing.assert_allclose(frd.accel_bias, d @ flu.accel_bias, atol=1e-12)
     np.testing.assert_allclose(frd.gyro_bias, d @ flu.gyro_bias, atol=1e-15)
@@ -151,9 +153,9 @@ def test_deterministic_by_seed():
 def test_batista_and_linear_noise_levels():
     run = simulate(experiment("batista"), rate=100.0, frame="frd", seed=1)
     np.testing.assert_allclose(run.gyro_bias, np.radians([2.0, -3.0, 1.0]))
-    gyro_noise = run.imu.gyro - run.motion.omega @ np.diag([1.0, -1.0, -1.0]).T - run.gyro_bias
+    gyro_noise = run.imu.gyro - vectors_in_frame(run.motion.omega, "frd") - run.gyro_bias
     np.testing.assert_allclose(gyro_noise.var(axis=0), 0.01 * np.pi / 180, rtol=0.1)
-    accel_noise = run.imu.accel - run.motion.specific_force @ np.diag([1.0, -1.0, -1.0]).T
+    accel_noise = run.imu.accel - vectors_in_frame(run.motion.specific_force, "frd")
     np.testing.assert_allclose(accel_noise.var(axis=0), 0.01, rtol=0.1)
     lin = simulate(experiment("sine"), rate=100.0, frame="flu", seed=1)
     from uav_attitude_est.core.inclinometer import roll_pitch_from_accel

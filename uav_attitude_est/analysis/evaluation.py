@@ -24,8 +24,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation, Slerp
 
+from uav_attitude_est.core.frames import FLU_FROM_FRD
 from uav_attitude_est.core.rotations import (
-    FLU_FROM_FRD,
     inclination_error,
     quaternion_conjugate,
     quaternion_multiply,

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from uav_attitude_est.core.frames import check_imu_frame
 from uav_attitude_est.core.params import STANDARD_GRAVITY
 
 
@@ -23,10 +24,8 @@ def roll_pitch_from_accel(accel: ArrayLike, imu_frame: str = "flu") -> tuple[NDA
     """
     a = np.asarray(accel, dtype=float)
     ax, ay, az = a[..., 0], a[..., 1], a[..., 2]
-    if imu_frame == "frd":
+    if check_imu_frame(imu_frame) == "frd":  # FLU_FROM_FRD_MATRIX, as signs
         ay, az = -ay, -az
-    elif imu_frame != "flu":
-        raise ValueError(f"imu_frame {imu_frame!r}: must be 'flu' or 'frd'")
     roll = np.arctan2(ay, az)
     pitch = np.arctan2(-ax, np.hypot(ay, az))
     return roll, (-pitch if imu_frame == "frd" else pitch)
@@ -34,9 +33,7 @@ def roll_pitch_from_accel(accel: ArrayLike, imu_frame: str = "flu") -> tuple[NDA
 
 def level_gravity_reading(imu_frame: str = "flu", gravity: float = STANDARD_GRAVITY) -> NDArray[np.float64]:
     """What an ideal accelerometer reads when level at rest: +g on z (FLU) or -g on z (FRD)."""
-    if imu_frame not in ("flu", "frd"):
-        raise ValueError(f"imu_frame {imu_frame!r}: must be 'flu' or 'frd'")
-    return np.array([0.0, 0.0, gravity if imu_frame == "flu" else -gravity])
+    return np.array([0.0, 0.0, gravity if check_imu_frame(imu_frame) == "flu" else -gravity])
 
 
 def accel_bias_from_window(

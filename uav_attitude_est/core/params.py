@@ -22,8 +22,9 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+from uav_attitude_est.core.frames import IMU_FRAMES
+
 MODES = ("scalar", "augmented", "batista")
-IMU_FRAMES = ("flu", "frd")
 STANDARD_GRAVITY = 9.80665  # m/s^2
 
 

@@ -5,10 +5,7 @@ rotates vectors from the IMU frame into a gravity-aligned world frame with z up,
 `sensor_msgs/Imu.orientation`. Yaw is not observable from an IMU without a magnetometer: the tilt
 quaternions built here have zero yaw in the ZYX (yaw-pitch-roll) sense.
 
-IMU frames: 'flu' (REP-103 body axes: x forward, y left, z up) and 'frd' (the seed's drone:
-x forward, y right, z down), the FLU axes turned 180 deg about x. Roll and pitch follow the frame:
-in 'frd' they are the aerospace angles of the seed's eq. (1) (pitch positive nose up), which are
-`roll_frd = roll_flu`, `pitch_frd = -pitch_flu`.
+IMU frames 'flu' and 'frd', and the rotation between them: `core.frames`.
 """
 
 from __future__ import annotations
@@ -16,10 +13,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from uav_attitude_est.core.frames import attitude_in_frame, check_imu_frame
 from uav_attitude_est.core.inclinometer import roll_pitch_from_accel
-
-# Rotates FRD vectors into FLU: 180 deg about x, as a scalar-last quaternion.
-FLU_FROM_FRD = np.array([1.0, 0.0, 0.0, 0.0])
 
 
 def quaternion_multiply(q: ArrayLike, r: ArrayLike) -> NDArray[np.float64]:
@@ -52,16 +47,11 @@ def tilt_quaternion(roll: ArrayLike, pitch: ArrayLike, imu_frame: str = "flu") -
     """IMU-to-world quaternion (..., 4) of the given roll and pitch (rad), yaw zero (ZYX)."""
     roll = np.asarray(roll, dtype=float)
     pitch = np.asarray(pitch, dtype=float)
-    if imu_frame == "frd":
+    if check_imu_frame(imu_frame) == "frd":
         pitch = -pitch
     cr, sr = np.cos(roll / 2), np.sin(roll / 2)
     cp, sp = np.cos(pitch / 2), np.sin(pitch / 2)
-    q = np.stack([sr * cp, cr * sp, -sr * sp, cr * cp], axis=-1)
-    if imu_frame == "frd":
-        q = quaternion_multiply(q, FLU_FROM_FRD)
-    elif imu_frame != "flu":
-        raise ValueError(f"imu_frame {imu_frame!r}: must be 'flu' or 'frd'")
-    return q
+    return attitude_in_frame(np.stack([sr * cp, cr * sp, -sr * sp, cr * cp], axis=-1), imu_frame)
 
 
 def roll_pitch_from_quaternion(q: ArrayLike, imu_frame: str = "flu") -> tuple[NDArray, NDArray]:

@@ -23,6 +23,7 @@ from rosbags.typesys import Stores, get_typestore
 
 from uav_attitude_est.core.series import ImuSeries
 from uav_attitude_est.core.stamps import seconds_to_nanoseconds, seconds_to_stamp, stamp_to_seconds
+from uav_attitude_est.data.topics import IMU_FRAME_ID, IMU_TOPIC, WORLD_FRAME_ID
 
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 
@@ -110,7 +111,7 @@ def _stamp(msg: Any) -> float:
     return stamp_to_seconds(msg.header.stamp.sec, msg.header.stamp.nanosec)
 
 
-def read_imu(path: str | Path, topic: str = "/imu/data_raw") -> ImuSeries:
+def read_imu(path: str | Path, topic: str = IMU_TOPIC) -> ImuSeries:
     """All sensor_msgs/Imu samples of `topic` (gyro and accel; orientation is ignored)."""
     t, gyro, accel, frame_id = [], [], [], ""
     for _, msg in iter_messages(path, topic, IMU):
@@ -215,7 +216,7 @@ class BagWriter:
         t: Any,
         gyro: Any,
         accel: Any,
-        frame_id: str = "imu_link",
+        frame_id: str = IMU_FRAME_ID,
         orientation: Any | None = None,
     ) -> None:
         """sensor_msgs/Imu messages from arrays; orientation (N, 4) xyzw optional.
@@ -242,7 +243,7 @@ class BagWriter:
             )
             self.write_message(topic, IMU, msg)
 
-    def write_quaternions(self, topic: str, t: Any, q: Any, frame_id: str = "world") -> None:
+    def write_quaternions(self, topic: str, t: Any, q: Any, frame_id: str = WORLD_FRAME_ID) -> None:
         """geometry_msgs/QuaternionStamped messages from (N,) times and (N, 4) xyzw quaternions."""
         t = np.asarray(t, dtype=float).reshape(-1)
         q = _rows("q", q, len(t), 4)
@@ -301,7 +302,7 @@ def write_bag(
         for _, kind, topic, t, values, i in rows:
             one = slice(i, i + 1)
             if kind == "imu":
-                writer.write_imu(topic, t.t[one], t.gyro[one], t.accel[one], t.frame_id or "imu_link")
+                writer.write_imu(topic, t.t[one], t.gyro[one], t.accel[one], t.frame_id or IMU_FRAME_ID)
             elif kind == "q":
                 writer.write_quaternions(topic, t[one], values[one])
             else:

@@ -1,4 +1,4 @@
-"""Bags with ground truth: topic names and the description file kept inside the bag directory.
+"""Bags with ground truth: the description file kept inside the bag directory (topic names: `data.topics`).
 
 A bag made by `simulate` or `import` is a rosbag2 directory holding, beside `metadata.yaml` and the
 mcap file, `ground_truth.yaml`: where the data came from, its licence and attribution, the IMU frame,
@@ -16,11 +16,6 @@ import numpy as np
 import yaml
 from numpy.typing import NDArray
 
-IMU_TOPIC = "/imu/data_raw"
-REFERENCE_TOPIC = "/ground_truth/orientation"
-GYRO_BIAS_TOPIC = "/ground_truth/gyro_bias"
-IMU_FRAME_ID = "imu_link"
-WORLD_FRAME_ID = "world"
 DESCRIPTION_FILE = "ground_truth.yaml"
 
 

@@ -20,8 +20,8 @@ from std_srvs.srv import Trigger
 
 from uav_attitude_est.core.stamps import stamp_to_seconds
 from uav_attitude_est.core.stats import ImuWindowStats
+from uav_attitude_est.data.topics import IMU_INPUT
 from uav_attitude_est.nodes.characterization import summary, write_params_file
-from uav_attitude_est.nodes.kf_handler import INPUT_TOPIC
 from uav_attitude_est.nodes.ros_params import configure
 from uav_attitude_est.nodes.runtime import input_qos, run_node
 from uav_attitude_est.nodes.specs import ParamSpec, check_all, filter_specs, reliability_specs
@@ -75,7 +75,7 @@ class ImuCharacterizer(Node):
         self.create_service(Trigger, "~/reset", self._on_reset)
         self.create_service(Trigger, "~/save", self._on_save)
         qos = input_qos(values["reliability"], values["qos_depth"])
-        self.create_subscription(Imu, INPUT_TOPIC, self._on_imu, qos)
+        self.create_subscription(Imu, IMU_INPUT, self._on_imu, qos)
         c = self.config
         self.get_logger().info(
             f"ready: window {c.window_start} .. {c.window_end} s ({c.window_reference}), output {c.output_file}"

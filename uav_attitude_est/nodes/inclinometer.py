@@ -22,7 +22,7 @@ from sensor_msgs.msg import Imu
 from uav_attitude_est.core.inclinometer import roll_pitch_from_accel
 from uav_attitude_est.core.params import CommonParams
 from uav_attitude_est.core.rotations import tilt_quaternion
-from uav_attitude_est.nodes.kf_handler import INPUT_TOPIC
+from uav_attitude_est.data.topics import IMU_INPUT, INCLINOMETER_ROLL_PITCH, INCLINOMETER_TILT
 from uav_attitude_est.nodes.ros_params import configure
 from uav_attitude_est.nodes.runtime import input_qos, run_node
 from uav_attitude_est.nodes.specs import check_all, common_params, filter_specs, frame_id_spec, reliability_specs
@@ -51,10 +51,10 @@ class Inclinometer(Node):
     def __init__(self, **node_options: Any) -> None:
         super().__init__(NAME, **node_options)
         self.config, values = configure(self, SPECS, inclinometer_config, self._set_config)
-        self.roll_pitch_publisher = self.create_publisher(Vector3Stamped, "~/roll_pitch", 10)
-        self.tilt_publisher = self.create_publisher(QuaternionStamped, "~/tilt", 10)
+        self.roll_pitch_publisher = self.create_publisher(Vector3Stamped, INCLINOMETER_ROLL_PITCH, 10)
+        self.tilt_publisher = self.create_publisher(QuaternionStamped, INCLINOMETER_TILT, 10)
         qos = input_qos(values["reliability"], values["qos_depth"])
-        self.create_subscription(Imu, INPUT_TOPIC, self._on_imu, qos)
+        self.create_subscription(Imu, IMU_INPUT, self._on_imu, qos)
         c = self.config.calibration
         self.get_logger().info(f"ready: imu_frame {c.imu_frame!r}, accel_bias {c.accel_bias} m/s^2")
 

@@ -24,7 +24,8 @@ from rclpy.node import Node
 from sensor_msgs.msg import Imu
 
 from uav_attitude_est.core.api import warm_up
-from uav_attitude_est.nodes.kf_handler import INPUT_TOPIC, OUTPUT_TOPICS, SPECS, KfConfig, KfHandler, kf_config
+from uav_attitude_est.data.topics import IMU_INPUT
+from uav_attitude_est.nodes.kf_handler import OUTPUT_TOPICS, SPECS, KfConfig, KfHandler, kf_config
 from uav_attitude_est.nodes.ros_params import configure
 from uav_attitude_est.nodes.runtime import input_qos, run_node
 
@@ -46,7 +47,7 @@ class KfEstimator(Node):
             topic: self.create_publisher(msg_type, topic, OUTPUT_QOS_DEPTH) for topic, msg_type in OUTPUT_TOPICS.items()
         }
         self.create_subscription(
-            Imu, INPUT_TOPIC, self._on_imu, input_qos(self.config.reliability, self.config.qos_depth)
+            Imu, IMU_INPUT, self._on_imu, input_qos(self.config.reliability, self.config.qos_depth)
         )
         self._compiled = self.create_guard_condition(self._on_compiled)
         self._compile_error: BaseException | None = None

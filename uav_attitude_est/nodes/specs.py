@@ -24,6 +24,7 @@ from uav_attitude_est.core.params import (
     params_class,
     ros_parameter_name,
 )
+from uav_attitude_est.data.topics import IMU_INPUT, WORLD_FRAME_ID
 
 
 @dataclass(frozen=True)
@@ -177,26 +178,26 @@ def frame_id_spec(topic: str) -> ParamSpec:
     """The `frame_id` parameter: header frame of an orientation topic (the world frame it rotates into)."""
     return ParamSpec(
         "frame_id",
-        "world",
+        WORLD_FRAME_ID,
         f"frame_id of {topic}: the gravity-aligned (z up) frame the quaternion rotates IMU vectors into; "
         "the other outputs keep the input's frame_id (IMU axes)",
     )
 
 
 def reliability_specs() -> list[ParamSpec]:
-    """QoS of the imu/data_raw subscription: reliability and history depth, read at start-up."""
+    """QoS of the IMU (imu/data_raw) subscription: reliability and history depth, read at start-up."""
     return [
         ParamSpec(
             "reliability",
             "best_effort",
-            "QoS reliability of the imu/data_raw subscription (sensor-data QoS by default)",
+            f"QoS reliability of the {IMU_INPUT} subscription (sensor-data QoS by default)",
             choices=("best_effort", "reliable"),
             read_only=True,
         ),
         ParamSpec(
             "qos_depth",
             5,
-            "QoS history depth of the imu/data_raw subscription",
+            f"QoS history depth of the {IMU_INPUT} subscription",
             minimum=1,
             maximum=100000,
             read_only=True,

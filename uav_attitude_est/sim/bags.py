@@ -9,12 +9,8 @@ import numpy as np
 
 from uav_attitude_est.data.bags import write_bag
 from uav_attitude_est.data.compact import compress_bag
-from uav_attitude_est.data.groundtruth import (
-    GYRO_BIAS_TOPIC,
-    IMU_TOPIC,
-    REFERENCE_TOPIC,
-    write_description,
-)
+from uav_attitude_est.data.groundtruth import write_description
+from uav_attitude_est.data.topics import GYRO_BIAS_TOPIC, IMU_TOPIC, REFERENCE_TOPIC
 from uav_attitude_est.sim.simulate import Simulation, description
 
 

@@ -7,7 +7,7 @@ less the ideal reading `[0, 0, -g]`, so a level, still vehicle reproduces the se
 is the constant gyro bias. Noise is white, Gaussian, with the full covariance matrices of section 1.
 
 The FLU variant of a record (REP-103 axes) flips y and z: `m_flu = D m_frd`, `S_flu = D S_frd D` with
-`D = diag(1, -1, -1)` (`SensorModel.in_frame`).
+`D = core.frames.FLU_FROM_FRD_MATRIX` (`SensorModel.in_frame`).
 """
 
 from __future__ import annotations
@@ -18,13 +18,13 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import NDArray
 
+from uav_attitude_est.core.frames import FLU_FROM_FRD_MATRIX, check_imu_frame
 from uav_attitude_est.core.inclinometer import accel_bias_from_window
 from uav_attitude_est.core.params import STANDARD_GRAVITY
 
 Vector3 = tuple[float, float, float]
 Matrix3 = tuple[Vector3, Vector3, Vector3]
 
-FLU_FROM_FRD_AXES = np.diag([1.0, -1.0, -1.0])
 MOTIONS = ("still", "pitch_manoeuvre", "roll_manoeuvre", "sine_rate", "square_rate", "batista")
 
 
@@ -51,11 +51,9 @@ class SensorModel:
 
     def in_frame(self, frame: str) -> SensorModel:
         """The same errors expressed in the axes of `frame`."""
-        if frame not in ("flu", "frd"):
-            raise ValueError(f"frame {frame!r}: must be 'flu' or 'frd'")
-        if frame == self.frame:
+        if check_imu_frame(frame) == self.frame:
             return self
-        d = FLU_FROM_FRD_AXES  # its own inverse
+        d = FLU_FROM_FRD_MATRIX  # its own inverse
         return replace(
             self,
             frame=frame,

@@ -7,9 +7,8 @@ with `f` the specific force of the motion (and, for the seed's linear-model simu
 the direction of `f` turned by white roll/pitch noise of `angle_noise_variance`). Everything is drawn
 from one `numpy.random.Generator` seeded by the caller: same seed, same bag.
 
-Frames: the motion is computed in FLU; the FRD variant turns vectors by 180 deg about x
-(`v_frd = diag(1, -1, -1) v_flu`) and its ground-truth quaternion maps FRD vectors into the z-up world
-(`q_frd = q_flu * q_x(180 deg)`).
+Frames: the motion is computed in FLU; the FRD variant turns vectors by 180 deg about x and its
+ground-truth quaternion maps FRD vectors into the z-up world (`core.frames`).
 """
 
 from __future__ import annotations
@@ -20,11 +19,12 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from uav_attitude_est.core.frames import attitude_in_frame, vectors_in_frame
 from uav_attitude_est.core.params import STANDARD_GRAVITY
-from uav_attitude_est.core.rotations import FLU_FROM_FRD, quaternion_multiply, rotate_to_imu, tilt_quaternion
+from uav_attitude_est.core.rotations import rotate_to_imu, tilt_quaternion
 from uav_attitude_est.core.series import ImuSeries
-from uav_attitude_est.data.groundtruth import IMU_FRAME_ID
-from uav_attitude_est.sim.experiments import FLU_FROM_FRD_AXES, Experiment, SensorModel
+from uav_attitude_est.data.topics import IMU_FRAME_ID
+from uav_attitude_est.sim.experiments import Experiment, SensorModel
 from uav_attitude_est.sim.motion import Motion, TiltProfile, manoeuvre_levels, motion_from_tilt, plateaus
 
 DEFAULT_START_STAMP = 1_700_000_000.0  # s, header stamp of the first sample (Nov 2023, the seed's semester)
@@ -116,11 +116,9 @@ def simulate(
         noisy = tilt_quaternion(profile.roll + angle_noise[:, 0], profile.pitch + angle_noise[:, 1], "flu")
         magnitude = np.linalg.norm(specific_force, axis=1, keepdims=True)
         specific_force = rotate_to_imu(noisy, [0.0, 0.0, 1.0]) * magnitude
-    omega, q_true = motion.omega, motion.q_world_imu
-    if frame == "frd":
-        omega = omega @ FLU_FROM_FRD_AXES.T
-        specific_force = specific_force @ FLU_FROM_FRD_AXES.T
-        q_true = quaternion_multiply(q_true, FLU_FROM_FRD)
+    omega = vectors_in_frame(motion.omega, frame)
+    specific_force = vectors_in_frame(specific_force, frame)
+    q_true = attitude_in_frame(motion.q_world_imu, frame)
     gyro_bias = np.asarray(sensors.gyro_bias)
     accel_bias = sensors.accel_bias(gravity)
     imu = ImuSeries(

@@ -22,13 +22,8 @@ from uav_attitude_est.analysis.evaluation import (
 )
 from uav_attitude_est.analysis.runs import RUNNABLE, add_param_argument, parse_param, run_mode
 from uav_attitude_est.data.bags import QUATERNION_STAMPED, BagError, read_imu, read_quaternions, topic_types
-from uav_attitude_est.data.groundtruth import (
-    DESCRIPTION_FILE,
-    IMU_TOPIC,
-    REFERENCE_TOPIC,
-    intervals_to_mask,
-    read_description,
-)
+from uav_attitude_est.data.groundtruth import DESCRIPTION_FILE, intervals_to_mask, read_description
+from uav_attitude_est.data.topics import IMU_TOPIC, REFERENCE_TOPIC
 
 
 def configure(parser: argparse.ArgumentParser) -> None:

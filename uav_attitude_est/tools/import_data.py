@@ -14,15 +14,10 @@ import numpy as np
 
 from uav_attitude_est.data.bags import write_bag
 from uav_attitude_est.data.compact import compress_bag
-from uav_attitude_est.data.groundtruth import (
-    IMU_FRAME_ID,
-    IMU_TOPIC,
-    REFERENCE_TOPIC,
-    mask_to_intervals,
-    write_description,
-)
+from uav_attitude_est.data.groundtruth import mask_to_intervals, write_description
 from uav_attitude_est.data.importers import IMPORTERS, Recording, load, options
 from uav_attitude_est.data.importers.checks import FrameCheck, frame_check
+from uav_attitude_est.data.topics import IMU_FRAME_ID, IMU_TOPIC, REFERENCE_TOPIC
 
 
 def configure(parser: argparse.ArgumentParser) -> None:

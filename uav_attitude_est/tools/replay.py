@@ -19,6 +19,7 @@ from sensor_msgs.msg import Imu
 from uav_attitude_est.core.params import MODES
 from uav_attitude_est.data.bags import STORAGES, BagError, BagWriter, iter_raw, topic_types
 from uav_attitude_est.data.params_files import load_params_file
+from uav_attitude_est.data.topics import ATTITUDE, IMU_TOPIC, absolute
 from uav_attitude_est.nodes.kf_handler import OUTPUT_TOPICS, KfHandler, kf_config
 from uav_attitude_est.tools.ros_types import type_name
 
@@ -30,14 +31,9 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("in_bag", help="input bag (rosbag2 directory, .mcap or .db3)")
     parser.add_argument("out_bag", help="output bag directory (must not exist)")
     parser.add_argument("--mode", choices=MODES, help="filter (default: the params file's, else batista)")
-    parser.add_argument("--imu-topic", default="/imu/data_raw", help="sensor_msgs/Imu input topic")
+    parser.add_argument("--imu-topic", default=IMU_TOPIC, help=f"sensor_msgs/Imu input topic (default {IMU_TOPIC})")
     parser.add_argument("--params-file", help="ROS params file, as for `--ros-args --params-file`")
     parser.add_argument("--storage", choices=sorted(STORAGES), default="mcap", help="output storage")
-
-
-def output_topic(name: str) -> str:
-    """Absolute topic name of a node output (node in the root namespace)."""
-    return "/" + name
 
 
 def copy_sidecar_files(in_bag: Path, out_bag: Path) -> list[str]:
@@ -61,13 +57,13 @@ def run(args: argparse.Namespace) -> int:
         types = topic_types(args.in_bag)
         if args.imu_topic not in types:
             raise BagError(f"bag {args.in_bag!r}: no topic {args.imu_topic!r}; the bag has: {', '.join(sorted(types))}")
-        clash = sorted(set(types) & {output_topic(t) for t in OUTPUT_TOPICS})
+        clash = sorted(set(types) & {absolute(t) for t in OUTPUT_TOPICS})
         if clash:
             raise BagError(f"bag {args.in_bag!r} already has output topic(s) {clash}: replay a bag of raw data")
         counts = {topic: 0 for topic in OUTPUT_TOPICS}
         with BagWriter(args.out_bag, args.storage) as writer:
             for topic, msg_type in OUTPUT_TOPICS.items():
-                writer.add_topic(output_topic(topic), type_name(msg_type))
+                writer.add_topic(absolute(topic), type_name(msg_type))
             for raw in iter_raw(args.in_bag):
                 writer.write_raw(raw.topic, raw.msgtype, raw.timestamp, raw.data)
                 if raw.topic != args.imu_topic:
@@ -77,13 +73,13 @@ def run(args: argparse.Namespace) -> int:
                     continue
                 for topic, message in outputs.by_topic().items():
                     data = serialize_message(message)
-                    writer.write_raw(output_topic(topic), type_name(OUTPUT_TOPICS[topic]), raw.timestamp, data)
+                    writer.write_raw(absolute(topic), type_name(OUTPUT_TOPICS[topic]), raw.timestamp, data)
                     counts[topic] += 1
         copied = copy_sidecar_files(Path(args.in_bag), Path(args.out_bag))
     except (ValueError, BagError) as exc:
         print(f"replay: {exc}", file=sys.stderr)
         return 2
-    print(f"replay: mode {handler.config.mode!r}, {counts['attitude_est']} estimates written to {args.out_bag}")
+    print(f"replay: mode {handler.config.mode!r}, {counts[ATTITUDE]} estimates written to {args.out_bag}")
     if copied:
         print(f"replay: copied {', '.join(copied)} from {args.in_bag}")
     if handler.refused:

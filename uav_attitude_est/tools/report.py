@@ -16,7 +16,8 @@ from uav_attitude_est.data.bags import (
     read_vectors,
     topic_types,
 )
-from uav_attitude_est.data.groundtruth import GYRO_BIAS_TOPIC, IMU_TOPIC, REFERENCE_TOPIC, read_description
+from uav_attitude_est.data.groundtruth import read_description
+from uav_attitude_est.data.topics import GYRO_BIAS_TOPIC, IMU_TOPIC, REFERENCE_TOPIC
 
 
 def configure(parser: argparse.ArgumentParser) -> None:

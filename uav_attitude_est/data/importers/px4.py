@@ -27,7 +27,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from uav_attitude_est.core.rotations import FLU_FROM_FRD, quaternion_multiply
+from uav_attitude_est.core.frames import FLU_FROM_FRD
+from uav_attitude_est.core.rotations import quaternion_multiply
 from uav_attitude_est.core.series import ImuSeries
 from uav_attitude_est.data.importers.base import Option, Recording, find_licence, xyzw
 
