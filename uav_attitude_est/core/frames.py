@@ -28,12 +28,13 @@ def check_imu_frame(imu_frame: str) -> str:
     return imu_frame
 
 
-def vectors_in_frame(v_flu: ArrayLike, imu_frame: str) -> NDArray[np.float64]:
-    """Vectors (..., 3) given in FLU axes, expressed in the axes of `imu_frame` (rates, specific forces).
+def vectors_in_frame(v: ArrayLike, imu_frame: str, from_frame: str = "flu") -> NDArray[np.float64]:
+    """Vectors (..., 3) given in the axes of `from_frame` (FLU by default), expressed in the axes of
+    `imu_frame` (rates, specific forces, biases).
 
     The flip as signs, not a matrix product: a NaN component (a bias not estimated) stays in its place."""
-    v = np.asarray(v_flu, dtype=float)
-    return v * _FLIP_SIGNS if check_imu_frame(imu_frame) == "frd" else v
+    v = np.asarray(v, dtype=float)
+    return v * _FLIP_SIGNS if check_imu_frame(imu_frame) != check_imu_frame(from_frame) else v
 
 
 def attitude_in_frame(q_flu: ArrayLike, imu_frame: str) -> NDArray[np.float64]:

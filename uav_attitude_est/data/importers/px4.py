@@ -27,10 +27,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from uav_attitude_est.core.frames import FLU_FROM_FRD
+from uav_attitude_est.core.frames import FLU_FROM_FRD, vectors_in_frame
 from uav_attitude_est.core.rotations import quaternion_multiply
 from uav_attitude_est.core.series import ImuSeries
 from uav_attitude_est.data.importers.base import Option, Recording, find_licence, xyzw
+from uav_attitude_est.data.topics import REFERENCE_TOPIC
 
 NAME = "px4"
 SUMMARY = "PX4 flight log (.ulg: sensor_combined or vehicle_imu, vehicle_attitude, vehicle_attitude_groundtruth)"
@@ -46,7 +47,6 @@ ULOG_MAGIC = b"ULog\x01\x12\x35"  # ULog file header (PX4 ULog format)
 ESTIMATE_TOPIC = "/px4/vehicle_attitude"
 CLIPPING_TOPICS = {"accel": "/imu/clipping/accel", "gyro": "/imu/clipping/gyro"}
 ENU_FROM_NED = np.array([np.sqrt(0.5), np.sqrt(0.5), 0.0, 0.0])  # 180 deg about (x + y) / sqrt(2); xyzw
-FLU_SIGNS = np.array([1.0, -1.0, -1.0])
 LOGGED = ("sensor_combined", "vehicle_imu", "vehicle_attitude", "vehicle_attitude_groundtruth")
 
 
@@ -187,12 +187,12 @@ def load(path: Path, start_stamp: float = 0.0, instance: int | None = None) -> R
         "stamps": "microsecond log timestamps" + (f" + {start_stamp:g} s" if start_stamp else ""),
     }
     if truth is not None:
-        topics["/ground_truth/orientation"] = _topic_info("vehicle_attitude_groundtruth", truth[0], us, "truth")
+        topics[REFERENCE_TOPIC] = _topic_info("vehicle_attitude_groundtruth", truth[0], us, "truth")
     licence_file = find_licence(path, ("LICENSE.md", "LICENSE", "LICENSE.txt"))
     return Recording(
         name=path.stem,
         source=NAME,
-        imu=ImuSeries(t, imu["gyro"] * FLU_SIGNS, imu["accel"] * FLU_SIGNS),
+        imu=ImuSeries(t, vectors_in_frame(imu["gyro"], "flu", "frd"), vectors_in_frame(imu["accel"], "flu", "frd")),
         own_reference=None if truth is None else (seconds(truth[0]), truth[1]),
         citation=f"PX4 flight log {path.name} ({info['log']['sys_name']} on {info['log']['ver_hw']})",
         licence="see LICENSE" if licence_file else "not stated (your own log?)",
