@@ -18,6 +18,7 @@ from sensor_msgs.msg import Imu
 
 from uav_attitude_est import estimate
 from uav_attitude_est.core.params import MODES
+from uav_attitude_est.core.stamps import nanoseconds_to_seconds
 from uav_attitude_est.data.bags import iter_raw, read_imu, read_quaternions, read_vectors, topic_types
 
 
@@ -114,7 +115,7 @@ def test_record_duration_and_sim_time_from_play_clock(bag, tmp_path):
     play = _run("play", str(bag), "--rate", "10", "--clock", "--wait-for", IMU_TOPIC)
     assert play.returncode == 0, play.stderr
     assert recorder.stop(signal.SIGINT) == 0
-    stamps = np.array([m.timestamp for m in iter_raw(out, [IMU_TOPIC])]) * 1e-9
+    stamps = nanoseconds_to_seconds(np.array([m.timestamp for m in iter_raw(out, [IMU_TOPIC])]))
     assert len(stamps) == 501
     assert np.all((stamps >= 999.0) & (stamps <= 1006.0)), stamps[[0, -1]]  # bag time (from 1000 s), not wall time
     short = Process(cli("record", str(tmp_path / "short"), "/nothing", "--duration", "1"))

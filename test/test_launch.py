@@ -19,6 +19,7 @@ import yaml
 from ros2_cli import PACKAGE, ROOT, ROS2, colcon_install, install_env, needs_ros2
 
 from uav_attitude_est.core.params import MODES
+from uav_attitude_est.core.stamps import seconds_to_stamp, stamp_to_seconds
 
 LAUNCH = ROOT / "launch"
 KINDS = ("py", "xml")
@@ -101,7 +102,7 @@ def still_imu(n: int, rate: float = 100.0, seed: int = 0):
     for k in range(n):
         msg = Imu()
         t = 1000.0 + k / rate
-        msg.header.stamp.sec, msg.header.stamp.nanosec = int(t), round((t % 1.0) * 1e9)
+        msg.header.stamp.sec, msg.header.stamp.nanosec = seconds_to_stamp(t)
         msg.header.frame_id = "imu_link"
         w = np.array([0.01, -0.02, 0.005]) + rng.normal(0.0, 0.003, 3)
         a = np.array([0.05, -0.1, 9.80665]) + rng.normal(0.0, 0.05, 3)
@@ -193,7 +194,7 @@ def test_estimator_launch_takes_a_characterizer_output(env, tmp_path, kind):
     stats = ImuWindowStats(1000.0, 1010.0)
     for msg in still_imu(500):
         w, a = msg.angular_velocity, msg.linear_acceleration
-        stats.add(msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9, (w.x, w.y, w.z), (a.x, a.y, a.z))
+        stats.add(stamp_to_seconds(msg.header.stamp.sec, msg.header.stamp.nanosec), (w.x, w.y, w.z), (a.x, a.y, a.z))
     out = write_params_file(tmp_path / "imu.yaml", stats, "flu", 9.80665)
     values = yaml.safe_load(out.read_text())["/**"]["ros__parameters"]
     launch = _launch(env, f"estimator.launch.{kind}", f"params_file:={out}", "inclinometer:=true")

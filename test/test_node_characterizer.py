@@ -10,7 +10,7 @@ from ros_harness import Harness
 from sensor_msgs.msg import Imu
 from std_srvs.srv import Trigger
 
-from uav_attitude_est.core.stamps import seconds_to_stamp
+from uav_attitude_est.core.stamps import seconds_to_stamp, stamp_to_seconds
 from uav_attitude_est.core.stats import ImuWindowStats, noise_parameters
 from uav_attitude_est.data.params_files import load_params_file
 from uav_attitude_est.nodes.imu_characterizer import ImuCharacterizer
@@ -60,7 +60,7 @@ def _characterizer(harness, output, **params):
 def _expected(messages, t_start, t_end):
     stats = ImuWindowStats(t_start, t_end)
     for m in messages:
-        t = m.header.stamp.sec + m.header.stamp.nanosec * 1e-9
+        t = stamp_to_seconds(m.header.stamp.sec, m.header.stamp.nanosec)
         w, a = m.angular_velocity, m.linear_acceleration
         stats.add(t, (w.x, w.y, w.z), (a.x, a.y, a.z))
     return noise_parameters(stats, "flu", 9.80665)

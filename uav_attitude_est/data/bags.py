@@ -22,7 +22,12 @@ from rosbags.rosbag2 import Reader, ReaderError, StoragePlugin, Writer, WriterEr
 from rosbags.typesys import Stores, get_typestore
 
 from uav_attitude_est.core.series import ImuSeries
-from uav_attitude_est.core.stamps import seconds_to_nanoseconds, seconds_to_stamp, stamp_to_seconds
+from uav_attitude_est.core.stamps import (
+    seconds_to_nanoseconds,
+    seconds_to_stamp,
+    stamp_to_nanoseconds,
+    stamp_to_seconds,
+)
 from uav_attitude_est.data.topics import IMU_FRAME_ID, IMU_TOPIC, WORLD_FRAME_ID
 
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
@@ -207,7 +212,7 @@ class BagWriter:
     def write_message(self, topic: str, msgtype: str, msg: Any, timestamp_ns: int | None = None) -> None:
         """Serialize a rosbags message and write it; bag timestamp defaults to its header stamp."""
         if timestamp_ns is None:
-            timestamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+            timestamp_ns = stamp_to_nanoseconds(msg.header.stamp.sec, msg.header.stamp.nanosec)
         self.write_raw(topic, msgtype, timestamp_ns, bytes(TYPESTORE.serialize_cdr(msg, msgtype)))
 
     def write_imu(

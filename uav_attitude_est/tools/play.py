@@ -16,6 +16,7 @@ import rclpy
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
+from uav_attitude_est.core.stamps import nanoseconds_to_seconds, nanoseconds_to_stamp
 from uav_attitude_est.data.bags import BagError, iter_raw, topic_types
 from uav_attitude_est.tools.ros_types import message_class
 
@@ -79,7 +80,7 @@ class Player(Node):
 
     def publish_clock(self, timestamp_ns: int) -> None:
         msg = self._clock_class()
-        msg.clock.sec, msg.clock.nanosec = divmod(timestamp_ns, 1_000_000_000)
+        msg.clock.sec, msg.clock.nanosec = nanoseconds_to_stamp(timestamp_ns)
         self.clock_publisher.publish(msg)
 
     def flush(self, timeout: float = 5.0) -> None:
@@ -110,7 +111,7 @@ def run(args: argparse.Namespace) -> int:
         for raw in iter_raw(args.in_bag, topics):
             if start_wall is None:
                 start_wall, start_bag = time.monotonic(), raw.timestamp
-            delay = start_wall + (raw.timestamp - start_bag) * 1e-9 / args.rate - time.monotonic()
+            delay = start_wall + nanoseconds_to_seconds(raw.timestamp - start_bag) / args.rate - time.monotonic()
             if delay > 0:
                 time.sleep(delay)
             if player.clock_publisher is not None:

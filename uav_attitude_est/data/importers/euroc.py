@@ -23,6 +23,7 @@ from scipy.spatial.transform import Rotation
 
 from uav_attitude_est.core.rotations import quaternion_multiply
 from uav_attitude_est.core.series import ImuSeries
+from uav_attitude_est.core.stamps import nanoseconds_to_seconds
 from uav_attitude_est.data.importers.base import Recording, find_licence, xyzw
 
 NAME = "euroc"
@@ -81,7 +82,7 @@ def load(path: Path, start_stamp: float = 0.0) -> Recording:
         q_rb /= np.linalg.norm(q_rb, axis=1, keepdims=True)
         q_ref = quaternion_multiply(q_rb, q_bs)
         ok = np.all(np.isfinite(q_ref), axis=1)
-        own_reference = (start_stamp + truth_ns[ok] * 1e-9, q_ref[ok])
+        own_reference = (start_stamp + nanoseconds_to_seconds(truth_ns[ok]), q_ref[ok])
     else:
         own_reference = None
     sequence = mav0.parent if mav0.name == "mav0" else mav0
@@ -89,7 +90,7 @@ def load(path: Path, start_stamp: float = 0.0) -> Recording:
     return Recording(
         name=sequence.name,
         source=NAME,
-        imu=ImuSeries(start_stamp + imu_ns * 1e-9, imu[:, 0:3].copy(), imu[:, 3:6].copy()),
+        imu=ImuSeries(start_stamp + nanoseconds_to_seconds(imu_ns), imu[:, 0:3].copy(), imu[:, 3:6].copy()),
         own_reference=own_reference,
         citation=CITATION,
         licence="see LICENSE" if licence_file else "not stated (see the dataset's terms)",
