@@ -7,21 +7,19 @@ are stored compressed (about 4x smaller; every rosbag2 mcap reader decompresses 
 
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
 
 from uav_attitude_est.data.bags import BagError
-
-STORAGE_SUFFIXES = (".mcap", ".db3", ".zstd")
+from uav_attitude_est.data.storage import copy_sidecar_files
 
 
 def compress_bag(src: str | Path, dst: str | Path, custom_data: dict[str, str] | None = None) -> Path:
     """Copy the bag `src` to a new rosbag2 directory `dst` (mcap, zstd chunks), messages unchanged.
 
-    Files in `src` other than the bag's own (metadata.yaml and its storage files) are copied too.
+    Its sidecar files (`data.storage`: ground_truth.yaml, LICENSE, ...) are copied too.
     """
     src, dst = Path(src), Path(dst)
     if dst.exists():
@@ -41,7 +39,5 @@ def compress_bag(src: str | Path, dst: str | Path, custom_data: dict[str, str] |
                 writer.write(connections[connection.id], timestamp, data)
         finally:
             writer.close()
-    for extra in src.iterdir():
-        if extra.is_file() and extra.name != "metadata.yaml" and extra.suffix not in STORAGE_SUFFIXES:
-            shutil.copy2(extra, dst / extra.name)
+    copy_sidecar_files(src, dst)
     return dst

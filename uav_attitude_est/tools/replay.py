@@ -9,9 +9,7 @@ node's, from `--params-file` (entries `/**` and `kf_estimator`), `--mode` overri
 from __future__ import annotations
 
 import argparse
-import shutil
 import sys
-from pathlib import Path
 
 from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import Imu
@@ -19,12 +17,12 @@ from sensor_msgs.msg import Imu
 from uav_attitude_est.core.params import MODES
 from uav_attitude_est.data.bags import STORAGES, BagError, BagWriter, iter_raw, topic_types
 from uav_attitude_est.data.params_files import load_params_file
+from uav_attitude_est.data.storage import copy_sidecar_files
 from uav_attitude_est.data.topics import ATTITUDE, IMU_TOPIC, absolute
 from uav_attitude_est.nodes.kf_handler import OUTPUT_TOPICS, KfHandler, kf_config
 from uav_attitude_est.tools.ros_types import type_name
 
 NODE_NAME = "kf_estimator"
-STORAGE_SUFFIXES = (".mcap", ".db3", ".zstd", ".lz4", ".db3-shm", ".db3-wal")
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
@@ -34,18 +32,6 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--imu-topic", default=IMU_TOPIC, help=f"sensor_msgs/Imu input topic (default {IMU_TOPIC})")
     parser.add_argument("--params-file", help="ROS params file, as for `--ros-args --params-file`")
     parser.add_argument("--storage", choices=sorted(STORAGES), default="mcap", help="output storage")
-
-
-def copy_sidecar_files(in_bag: Path, out_bag: Path) -> list[str]:
-    """Copy the files beside a bag directory's storage (ground_truth.yaml, LICENSE, ...): derived data keeps them."""
-    if not in_bag.is_dir():
-        return []
-    copied = []
-    for file in sorted(in_bag.iterdir()):
-        if file.is_file() and file.name != "metadata.yaml" and not file.name.endswith(STORAGE_SUFFIXES):
-            shutil.copy2(file, out_bag / file.name)
-            copied.append(file.name)
-    return copied
 
 
 def run(args: argparse.Namespace) -> int:
@@ -75,7 +61,7 @@ def run(args: argparse.Namespace) -> int:
                     data = serialize_message(message)
                     writer.write_raw(absolute(topic), type_name(OUTPUT_TOPICS[topic]), raw.timestamp, data)
                     counts[topic] += 1
-        copied = copy_sidecar_files(Path(args.in_bag), Path(args.out_bag))
+        copied = copy_sidecar_files(args.in_bag, args.out_bag)  # derived data keeps ground truth, licence
     except (ValueError, BagError) as exc:
         print(f"replay: {exc}", file=sys.stderr)
         return 2
