@@ -139,6 +139,21 @@ class AttitudeFilter:
     def tilt_covariance(self) -> NDArray[np.float64]:
         return self._tilt_covariance.copy()
 
+    @property
+    def gyro_bias_variance(self) -> NDArray[np.float64]:
+        """Variance (rad^2/s^2) of each gyro bias estimate, IMU axes; NaN where it is not estimated."""
+        variance = np.full(3, np.nan)
+        if self.mode == "augmented":  # cov[axis] of (angle, bias): roll with x, pitch with y
+            variance[:2] = self.cov[:, 1, 1]
+        elif self.mode == "batista":  # P of (x1, bias)
+            variance[:] = np.diag(self.cov)[3:]
+        return variance if self.initialized else np.full(3, np.nan)
+
+    @property
+    def covariance_trace(self) -> float:
+        """Trace of the state covariance P (mixed units: a health figure, finite while the filter is sane)."""
+        return float(np.trace(self.cov, axis1=-2, axis2=-1).sum()) if self.initialized else float("nan")
+
 
 def warm_up(mode: str) -> None:
     """Compile the mode's per-sample step now (or load it from numba's cache), not on the first
