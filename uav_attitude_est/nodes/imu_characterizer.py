@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import sys
+import time
 from dataclasses import dataclass
 from typing import Any
 
@@ -22,8 +23,9 @@ from uav_attitude_est.core.stamps import stamp_to_seconds
 from uav_attitude_est.core.stats import ImuWindowStats
 from uav_attitude_est.data.topics import IMU_INPUT
 from uav_attitude_est.nodes.characterization import summary, write_params_file
+from uav_attitude_est.nodes.diagnostics import InputMonitor, Status, WindowFigures, characterizer_status
 from uav_attitude_est.nodes.ros_params import configure
-from uav_attitude_est.nodes.runtime import input_qos, run_node
+from uav_attitude_est.nodes.runtime import DiagnosticsPublisher, input_qos, run_node
 from uav_attitude_est.nodes.specs import ParamSpec, check_all, filter_specs, reliability_specs
 
 NAME = "imu_characterizer"
@@ -75,7 +77,10 @@ class ImuCharacterizer(Node):
         self.create_service(Trigger, "~/reset", self._on_reset)
         self.create_service(Trigger, "~/save", self._on_save)
         qos = input_qos(values["reliability"], values["qos_depth"])
-        self.create_subscription(Imu, IMU_INPUT, self._on_imu, qos)
+        self.input = InputMonitor(time.monotonic())
+        self._hardware_id = ""
+        self._subscription = self.create_subscription(Imu, IMU_INPUT, self._on_imu, qos)
+        DiagnosticsPublisher(self, self._diagnostics)
         c = self.config
         self.get_logger().info(
             f"ready: window {c.window_start} .. {c.window_end} s ({c.window_reference}), output {c.output_file}"
@@ -92,8 +97,21 @@ class ImuCharacterizer(Node):
             self.stats = None
             self.get_logger().info("window changed: statistics restarted")
 
+    def _diagnostics(self, now: float) -> Status:
+        s = self.stats
+        window = WindowFigures(
+            start=None if s is None else s.t_start,
+            end=None if s is None else s.t_end,
+            count=0 if s is None else s.accel.count,
+            last_stamp=self.input.last_stamp,
+        )
+        topic = self._subscription.topic_name
+        return characterizer_status(self.get_name(), topic, self._hardware_id, self.input.take(now), window)
+
     def _on_imu(self, msg: Imu) -> None:
         t = stamp_to_seconds(msg.header.stamp.sec, msg.header.stamp.nanosec)
+        self.input.add(time.monotonic(), t)
+        self._hardware_id = msg.header.frame_id
         if self.stats is None:
             c = self.config
             origin = t if c.window_reference == "first_message" else 0.0

@@ -11,6 +11,7 @@ so `gravity` is not a parameter here.
 from __future__ import annotations
 
 import sys
+import time
 from dataclasses import dataclass
 from typing import Any
 
@@ -22,9 +23,11 @@ from sensor_msgs.msg import Imu
 from uav_attitude_est.core.inclinometer import roll_pitch_from_accel
 from uav_attitude_est.core.params import CommonParams
 from uav_attitude_est.core.rotations import tilt_quaternion
+from uav_attitude_est.core.stamps import stamp_to_seconds
 from uav_attitude_est.data.topics import IMU_INPUT, INCLINOMETER_ROLL_PITCH, INCLINOMETER_TILT
+from uav_attitude_est.nodes.diagnostics import InputMonitor, Status, inclinometer_status
 from uav_attitude_est.nodes.ros_params import configure
-from uav_attitude_est.nodes.runtime import input_qos, run_node
+from uav_attitude_est.nodes.runtime import DiagnosticsPublisher, input_qos, run_node
 from uav_attitude_est.nodes.specs import check_all, common_params, filter_specs, frame_id_spec, reliability_specs
 
 NAME = "inclinometer"
@@ -54,7 +57,12 @@ class Inclinometer(Node):
         self.roll_pitch_publisher = self.create_publisher(Vector3Stamped, INCLINOMETER_ROLL_PITCH, 10)
         self.tilt_publisher = self.create_publisher(QuaternionStamped, INCLINOMETER_TILT, 10)
         qos = input_qos(values["reliability"], values["qos_depth"])
-        self.create_subscription(Imu, IMU_INPUT, self._on_imu, qos)
+        self.input = InputMonitor(time.monotonic())
+        self.refused = 0  # samples with a non-finite acceleration
+        self._reported_refused = 0
+        self._hardware_id = ""
+        self._subscription = self.create_subscription(Imu, IMU_INPUT, self._on_imu, qos)
+        DiagnosticsPublisher(self, self._diagnostics)
         c = self.config.calibration
         self.get_logger().info(f"ready: imu_frame {c.imu_frame!r}, accel_bias {c.accel_bias} m/s^2")
 
@@ -63,11 +71,24 @@ class Inclinometer(Node):
         c = config.calibration
         self.get_logger().info(f"now imu_frame {c.imu_frame!r}, accel_bias {c.accel_bias} m/s^2")
 
+    def _diagnostics(self, now: float) -> Status:
+        topic = self._subscription.topic_name
+        figures = self.input.take(now)
+        status = inclinometer_status(
+            self.get_name(), topic, self._hardware_id, figures, self._reported_refused, self.refused
+        )
+        self._reported_refused = self.refused
+        return status
+
     def _on_imu(self, msg: Imu) -> None:
+        stamp = msg.header.stamp
+        self.input.add(time.monotonic(), stamp_to_seconds(stamp.sec, stamp.nanosec))
+        self._hardware_id = msg.header.frame_id
         a = msg.linear_acceleration
         calibration = self.config.calibration
         accel = np.array([a.x, a.y, a.z]) - np.asarray(calibration.accel_bias)
         if not np.all(np.isfinite(accel)):
+            self.refused += 1
             self.get_logger().warning("IMU sample with a non-finite acceleration ignored", throttle_duration_sec=5.0)
             return
         frame = calibration.imu_frame

@@ -14,20 +14,23 @@ the filter is ready ("filter ready" is logged).
 
 from __future__ import annotations
 
+import math
 import sys
 import threading
 import time
 from collections import deque
 from typing import Any
 
+import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import Imu
 
 from uav_attitude_est.core.api import warm_up
 from uav_attitude_est.data.topics import IMU_INPUT
+from uav_attitude_est.nodes.diagnostics import FilterFigures, InputMonitor, KfEstimatorDiagnostics, Status
 from uav_attitude_est.nodes.kf_handler import OUTPUT_TOPICS, SPECS, KfConfig, KfHandler, kf_config
 from uav_attitude_est.nodes.ros_params import configure
-from uav_attitude_est.nodes.runtime import input_qos, run_node
+from uav_attitude_est.nodes.runtime import DiagnosticsPublisher, input_qos, run_node
 
 NAME = "kf_estimator"
 OUTPUT_QOS_DEPTH = 10
@@ -46,9 +49,12 @@ class KfEstimator(Node):
         self._outputs = {
             topic: self.create_publisher(msg_type, topic, OUTPUT_QOS_DEPTH) for topic, msg_type in OUTPUT_TOPICS.items()
         }
-        self.create_subscription(
-            Imu, IMU_INPUT, self._on_imu, input_qos(self.config.reliability, self.config.qos_depth)
-        )
+        qos = input_qos(self.config.reliability, self.config.qos_depth)
+        self._subscription = self.create_subscription(Imu, IMU_INPUT, self._on_imu, qos)
+        self.input = InputMonitor(time.monotonic())
+        self._last_input: Imu | None = None
+        self._diagnostics = KfEstimatorDiagnostics(NAME, self._subscription.topic_name)
+        DiagnosticsPublisher(self, self._diagnostics_status)
         self._compiled = self.create_guard_condition(self._on_compiled)
         self._compile_error: BaseException | None = None
         self._compile_seconds = 0.0
@@ -90,7 +96,25 @@ class KfEstimator(Node):
         else:
             self.get_logger().info(f"parameters of {config.mode!r} now {config.params[config.mode]}")
 
+    def _diagnostics_status(self, now: float) -> Status:
+        h = self.handler
+        kf = FilterFigures(
+            mode=self.config.mode,
+            ready=h is not None,
+            queued=len(self.queued),
+            dropped_at_start=self.dropped_at_start,
+            refused={} if h is None else dict(h.refused_by_cause),
+            restarts=0 if h is None else h.restarts,
+            gyro_bias=(math.nan,) * 3 if h is None else h.filter.gyro_bias.tolist(),
+            gyro_bias_std=(math.nan,) * 3 if h is None else np.sqrt(h.filter.gyro_bias_variance).tolist(),
+            covariance_trace=math.nan if h is None else h.filter.covariance_trace,
+        )
+        hardware_id = "" if self._last_input is None else self._last_input.header.frame_id
+        return self._diagnostics.status(hardware_id, self.input.take(now), kf)
+
     def _on_imu(self, msg: Imu) -> None:
+        self.input.arrived(time.monotonic())
+        self._last_input = msg
         if self.handler is None:
             self.dropped_at_start += len(self.queued) == STARTUP_QUEUE
             self.queued.append(msg)
@@ -100,6 +124,9 @@ class KfEstimator(Node):
     def _process(self, msg: Imu) -> None:
         refused, restarts = self.handler.refused, self.handler.restarts
         outputs = self.handler.handle(msg)
+        stamp = self.handler.filter.last_stamp
+        if stamp is not None:
+            self.input.stamped(stamp)
         if self.handler.restarts != restarts:
             self.get_logger().warning(self.handler.last_restart)
         if self.handler.refused != refused:

@@ -8,6 +8,7 @@ messages and parameters.
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -121,6 +122,7 @@ class KfHandler:
         self.config = config
         self.filter: AttitudeFilter = make_filter(config.mode, config.params[config.mode])
         self.refused = 0  # samples the filter refused (non-finite, stamp not increasing)
+        self.refused_by_cause: Counter[str] = Counter()  # the core's reason -> samples (/diagnostics)
         self.last_error = ""
         self.restarts = 0  # filter restarts on a stamp jumping back by more than time_jump_reset
         self.last_restart = ""
@@ -150,6 +152,7 @@ class KfHandler:
         except ValueError as exc:
             self.refused += 1
             self.last_error = str(exc)
+            self.refused_by_cause[self.last_error.rpartition("refused: ")[2]] += 1
             return None
         f = self.filter
         if not f.initialized:

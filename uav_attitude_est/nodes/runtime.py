@@ -1,17 +1,21 @@
-"""What every node's `main()` shares: init, construct, spin, shutdown; and the input QoS."""
+"""What every node shares: `main()` (init, construct, spin, shutdown), the input QoS, /diagnostics."""
 
 from __future__ import annotations
 
 import signal
 import sys
+import time
 from collections.abc import Callable
 
 import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
+from uav_attitude_est.nodes.diagnostics import Status
 from uav_attitude_est.nodes.ros_params import StartupError
 
 
@@ -69,3 +73,37 @@ def run_node(make_node: Callable[[], Node], name: str, args: list[str] | None = 
         return 0
     finally:
         rclpy.try_shutdown()
+
+
+DIAGNOSTICS_PERIOD = 1.0  # s, as diagnostic_updater publishes
+
+
+class DiagnosticsPublisher:
+    """Publishes `make_status(now)` (nodes.diagnostics.Status) on /diagnostics every DIAGNOSTICS_PERIOD.
+
+    A DiagnosticArray with the node's one status, stamped by the node's clock; the period runs on
+    the steady clock, so it goes on under use_sim_time without /clock (an input that stops is
+    reported, whatever the clock).
+    """
+
+    def __init__(self, node: Node, make_status: Callable[[float], Status]) -> None:
+        self._node = node
+        self._make_status = make_status
+        self._publisher = node.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        node.create_timer(DIAGNOSTICS_PERIOD, self._publish, clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def _publish(self) -> None:
+        status = self._make_status(time.monotonic())
+        message = DiagnosticArray(
+            status=[
+                DiagnosticStatus(
+                    level=bytes([status.level]),
+                    name=status.name,
+                    message=status.message,
+                    hardware_id=status.hardware_id,
+                    values=[KeyValue(key=k, value=v) for k, v in status.values.items()],
+                )
+            ]
+        )
+        message.header.stamp = self._node.get_clock().now().to_msg()
+        self._publisher.publish(message)
