@@ -55,6 +55,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--name", help="bag name (one file only; default <source>_<trial>)")
     parser.add_argument("--licence", help="licence to record (your own log: e.g. CC-BY-4.0); default the dataset's")
+    parser.add_argument("--licence-file", type=Path, help="licence text to copy into the bag (default the dataset's)")
     parser.add_argument("--no-compress", action="store_true", help="write plain mcap (default: zstd chunks)")
 
 
@@ -169,6 +170,8 @@ def run(args: argparse.Namespace) -> int:
                 rec = rec.trimmed(*args.trim)
             if args.licence:
                 rec = replace(rec, licence=args.licence)
+            if args.licence_file:
+                rec = replace(rec, licence_file=args.licence_file)
             path = args.out / (args.name or f"{rec.source}_{rec.name}")
             if path.exists():
                 print(f"import: {path} exists; remove it first", file=sys.stderr)

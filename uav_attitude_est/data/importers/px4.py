@@ -30,7 +30,7 @@ from numpy.typing import NDArray
 from uav_attitude_est.core.frames import FLU_FROM_FRD, vectors_in_frame
 from uav_attitude_est.core.rotations import quaternion_multiply
 from uav_attitude_est.core.series import ImuSeries
-from uav_attitude_est.data.importers.base import Option, Recording, find_licence, xyzw
+from uav_attitude_est.data.importers.base import Option, Recording, xyzw
 from uav_attitude_est.data.topics import REFERENCE_TOPIC
 
 NAME = "px4"
@@ -188,15 +188,14 @@ def load(path: Path, start_stamp: float = 0.0, instance: int | None = None) -> R
     }
     if truth is not None:
         topics[REFERENCE_TOPIC] = _topic_info("vehicle_attitude_groundtruth", truth[0], us, "truth")
-    licence_file = find_licence(path, ("LICENSE.md", "LICENSE", "LICENSE.txt"))
     return Recording(
         name=path.stem,
         source=NAME,
         imu=ImuSeries(t, vectors_in_frame(imu["gyro"], "flu", "frd"), vectors_in_frame(imu["accel"], "flu", "frd")),
         own_reference=None if truth is None else (seconds(truth[0]), truth[1]),
         citation=f"PX4 flight log {path.name} ({info['log']['sys_name']} on {info['log']['ver_hw']})",
-        licence="see LICENSE" if licence_file else "not stated (your own log?)",
-        licence_file=licence_file,
+        licence="not stated (a flight log: give import --licence, --licence-file)",
+        licence_file=None,
         rate_hz=None,
         orientations=orientations,
         vectors=vectors,
