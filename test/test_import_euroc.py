@@ -10,7 +10,8 @@ from scipy.spatial.transform import Rotation
 
 from uav_attitude_est.core.rotations import inclination_error, rotate_to_imu
 from uav_attitude_est.data.bags import read_imu, read_quaternions
-from uav_attitude_est.data.groundtruth import REFERENCE_TOPIC, read_description
+from uav_attitude_est.data.groundtruth import read_description
+from uav_attitude_est.data.topics import REFERENCE_TOPIC
 from uav_attitude_est.tools.cli import main
 
 IMU_HEADER = (

@@ -18,8 +18,9 @@ from processes import Process, cli, executable
 from uav_attitude_est.analysis.evaluation import attitude_errors, pair_by_stamp
 from uav_attitude_est.analysis.runs import run_mode
 from uav_attitude_est.data.bags import read_imu, read_quaternions
-from uav_attitude_est.data.groundtruth import IMU_TOPIC, read_description
-from uav_attitude_est.data.importers.px4 import ESTIMATE_TOPIC
+from uav_attitude_est.data.groundtruth import read_description
+from uav_attitude_est.data.topics import IMU_TOPIC
+from uav_attitude_est.data.topics import PX4_ATTITUDE_TOPIC as ESTIMATE_TOPIC
 
 BAG = Path(__file__).resolve().parents[1] / "bags" / "px4_sample"
 WARMUP = 5.0  # s: the filters start from the first accelerometer sample; PX4's estimator ran before the log

@@ -32,3 +32,6 @@ GYRO_BIAS_TOPIC = "/ground_truth/gyro_bias"  # geometry_msgs/Vector3Stamped, rad
 # header frame ids
 IMU_FRAME_ID = "imu_link"  # of the IMU samples the package writes (simulations, imports)
 WORLD_FRAME_ID = "world"  # the gravity-aligned, z-up frame orientations rotate into
+# in bags imported from PX4 logs: PX4's own estimate (a reference, not truth) and the IMU's clipping flags
+PX4_ATTITUDE_TOPIC = "/px4/vehicle_attitude"  # geometry_msgs/QuaternionStamped, IMU (FLU) to ENU
+CLIPPING_TOPICS = {"accel": "/imu/clipping/accel", "gyro": "/imu/clipping/gyro"}  # Vector3Stamped, 1 per axis

@@ -31,7 +31,8 @@ from uav_attitude_est.core.frames import FLU_FROM_FRD, vectors_in_frame
 from uav_attitude_est.core.rotations import quaternion_multiply
 from uav_attitude_est.core.series import ImuSeries
 from uav_attitude_est.data.importers.base import Option, Recording, xyzw
-from uav_attitude_est.data.topics import REFERENCE_TOPIC
+from uav_attitude_est.data.topics import CLIPPING_TOPICS, REFERENCE_TOPIC
+from uav_attitude_est.data.topics import PX4_ATTITUDE_TOPIC as ESTIMATE_TOPIC
 
 NAME = "px4"
 SUMMARY = "PX4 flight log (.ulg: sensor_combined or vehicle_imu, vehicle_attitude, vehicle_attitude_groundtruth)"
@@ -44,8 +45,6 @@ OPTIONS = (
     ),
 )
 ULOG_MAGIC = b"ULog\x01\x12\x35"  # ULog file header (PX4 ULog format)
-ESTIMATE_TOPIC = "/px4/vehicle_attitude"
-CLIPPING_TOPICS = {"accel": "/imu/clipping/accel", "gyro": "/imu/clipping/gyro"}
 ENU_FROM_NED = np.array([np.sqrt(0.5), np.sqrt(0.5), 0.0, 0.0])  # 180 deg about (x + y) / sqrt(2); xyzw
 LOGGED = ("sensor_combined", "vehicle_imu", "vehicle_attitude", "vehicle_attitude_groundtruth")
 
