@@ -27,6 +27,7 @@ from sensor_msgs.msg import Imu
 
 from uav_attitude_est.core.api import warm_up
 from uav_attitude_est.data.topics import IMU_INPUT
+from uav_attitude_est.nodes import cdr
 from uav_attitude_est.nodes.diagnostics import FilterFigures, InputMonitor, KfEstimatorDiagnostics, Status
 from uav_attitude_est.nodes.kf_handler import OUTPUT_TOPICS, SPECS, KfConfig, KfHandler, kf_config
 from uav_attitude_est.nodes.ros_params import configure
@@ -35,6 +36,7 @@ from uav_attitude_est.nodes.runtime import DiagnosticsPublisher, input_qos, run_
 NAME = "kf_estimator"
 OUTPUT_QOS_DEPTH = 10
 STARTUP_QUEUE = 20000  # samples kept while the filter compiles: 20 s at 1 kHz (cold compile: about 8 s)
+MAX_TAKEN_PER_WAIT = 100  # messages handled per executor wake-up beyond the first
 
 
 class KfEstimator(Node):
@@ -44,15 +46,16 @@ class KfEstimator(Node):
         super().__init__(NAME, **node_options)
         self.config, _ = configure(self, SPECS, kf_config, self._reconfigure)
         self.handler: KfHandler | None = None  # made when the compiled step is ready
-        self.queued: deque[Imu] = deque(maxlen=STARTUP_QUEUE)
+        self.queued: deque[bytes] = deque(maxlen=STARTUP_QUEUE)
         self.dropped_at_start = 0  # samples beyond STARTUP_QUEUE while compiling
-        self._outputs = {
-            topic: self.create_publisher(msg_type, topic, OUTPUT_QOS_DEPTH) for topic, msg_type in OUTPUT_TOPICS.items()
-        }
+        self._outputs = [
+            self.create_publisher(msg_type, topic, OUTPUT_QOS_DEPTH) for topic, msg_type in OUTPUT_TOPICS.items()
+        ]
+        # serialized in and out (KfHandler.handle_cdr): rclpy's message objects cost 10 times the filter step
         qos = input_qos(self.config.reliability, self.config.qos_depth)
-        self._subscription = self.create_subscription(Imu, IMU_INPUT, self._on_imu, qos)
+        self._subscription = self.create_subscription(Imu, IMU_INPUT, self._on_imu, qos, raw=True)
         self.input = InputMonitor(time.monotonic())
-        self._last_input: Imu | None = None
+        self._last_input: bytes | None = None  # serialized
         self._diagnostics = KfEstimatorDiagnostics(NAME, self._subscription.topic_name)
         DiagnosticsPublisher(self, self._diagnostics_status)
         self._compiled = self.create_guard_condition(self._on_compiled)
@@ -109,21 +112,34 @@ class KfEstimator(Node):
             gyro_bias_std=(math.nan,) * 3 if h is None else np.sqrt(h.filter.gyro_bias_variance).tolist(),
             covariance_trace=math.nan if h is None else h.filter.covariance_trace,
         )
-        hardware_id = "" if self._last_input is None else self._last_input.header.frame_id
+        hardware_id = "" if self._last_input is None else cdr.frame_id(self._last_input)
         return self._diagnostics.status(hardware_id, self.input.take(now), kf)
 
-    def _on_imu(self, msg: Imu) -> None:
+    def _on_imu(self, data: bytes) -> None:
+        """One message, then those already queued behind it: a wait of the executor costs more than
+        the whole handling of a message, so under load one wait serves a burst (bounded, so the
+        parameter services and signals still get their turn)."""
+        self._take(data)
+        handle = self._subscription.handle
+        with handle:  # as rclpy's executor and wait_for_message take a message
+            for _ in range(MAX_TAKEN_PER_WAIT):
+                taken = handle.take_message(Imu, True)
+                if taken is None:
+                    break
+                self._take(taken[0])
+
+    def _take(self, data: bytes) -> None:
         self.input.arrived(time.monotonic())
-        self._last_input = msg
+        self._last_input = data
         if self.handler is None:
             self.dropped_at_start += len(self.queued) == STARTUP_QUEUE
-            self.queued.append(msg)
+            self.queued.append(data)
             return
-        self._process(msg)
+        self._process(data)
 
-    def _process(self, msg: Imu) -> None:
+    def _process(self, data: bytes) -> None:
         refused, restarts = self.handler.refused, self.handler.restarts
-        outputs = self.handler.handle(msg)
+        outputs = self.handler.handle_cdr(data)
         stamp = self.handler.filter.last_stamp
         if stamp is not None:
             self.input.stamped(stamp)
@@ -136,8 +152,8 @@ class KfEstimator(Node):
             )
         if outputs is None:
             return
-        for topic, message in outputs.by_topic().items():
-            self._outputs[topic].publish(message)
+        for publisher, message in zip(self._outputs, outputs, strict=True):
+            publisher.publish(message)
 
 
 def main(args: list[str] | None = None) -> int:

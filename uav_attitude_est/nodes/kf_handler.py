@@ -1,8 +1,8 @@
 """kf_estimator's message handling, without a node: an Imu message in, its output messages out.
 
 Both the live node (`kf_estimator`) and the offline replay (`uav_attitude_est replay`) call
-`KfHandler.handle` with the same deserialized messages, so they publish the same numbers, bit for
-bit. The filter itself is the core's (`uav_attitude_est.core.api`); this module only converts
+`KfHandler.handle_cdr` with the same serialized messages, so they publish the same numbers, bit
+for bit. The filter itself is the core's (`uav_attitude_est.core.api`); this module only converts
 messages and parameters.
 """
 
@@ -13,13 +13,15 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from geometry_msgs.msg import Quaternion, QuaternionStamped, Vector3, Vector3Stamped
+from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
+from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import Imu
 
 from uav_attitude_est.core.api import AttitudeFilter, make_filter, warm_up
 from uav_attitude_est.core.params import CommonParams
 from uav_attitude_est.core.stamps import stamp_to_seconds
 from uav_attitude_est.data import topics
+from uav_attitude_est.nodes import cdr
 from uav_attitude_est.nodes.specs import (
     ParamSpec,
     check_all,
@@ -111,21 +113,25 @@ class KfOutputs:
         }
 
 
-def _vector3(x: float, y: float, z: float) -> Vector3:
-    return Vector3(x=float(x), y=float(y), z=float(z))
-
-
 class KfHandler:
-    """Feeds Imu messages to the core filter and builds the output messages."""
+    """Feeds Imu messages to the core filter and builds the output messages.
+
+    The hot path is `handle_cdr`: serialized Imu in, serialized outputs out (nodes/cdr.py), what
+    the node and `replay` run; `handle` is the same on message objects.
+    """
 
     def __init__(self, config: KfConfig) -> None:
-        self.config = config
         self.filter: AttitudeFilter = make_filter(config.mode, config.params[config.mode])
         self.refused = 0  # samples the filter refused (non-finite, stamp not increasing)
         self.refused_by_cause: Counter[str] = Counter()  # the core's reason -> samples (/diagnostics)
         self.last_error = ""
         self.restarts = 0  # filter restarts on a stamp jumping back by more than time_jump_reset
         self.last_restart = ""
+        self._set_config(config)
+
+    def _set_config(self, config: KfConfig) -> None:
+        self.config = config
+        self._attitude_frame_id = cdr.frame_id_field(config.frame_id)
 
     def reconfigure(self, config: KfConfig) -> bool:
         """Apply a new configuration; True when the mode changed (a new filter, state restarted)."""
@@ -135,47 +141,53 @@ class KfHandler:
             self.filter = make_filter(config.mode, config.params[config.mode])
         elif config.params[config.mode] != self.config.params[self.config.mode]:
             self.filter.set_params(config.params[config.mode])
-        self.config = config
+        self._set_config(config)
         return mode_changed
 
     def handle(self, msg: Imu) -> KfOutputs | None:
         """Outputs for one Imu message; None if the sample was refused (counted) or the filter is not ready."""
-        w, a = msg.angular_velocity, msg.linear_acceleration
-        t = stamp_to_seconds(msg.header.stamp.sec, msg.header.stamp.nanosec)
+        outputs = self.handle_cdr(serialize_message(msg))
+        if outputs is None:
+            return None
+        return KfOutputs(*(deserialize_message(d, t) for d, t in zip(outputs, OUTPUT_TOPICS.values(), strict=True)))
+
+    def handle_cdr(self, data: bytes) -> tuple[bytes, bytes, bytes, bytes] | None:
+        """`handle` on a serialized Imu: the serialized outputs in the order of OUTPUT_TOPICS, or None.
+
+        attitude_est: the input's stamp, frame `frame_id`; gyro_bias, roll_pitch (z = 0) and imu/data
+        (the input with orientation and its covariance filled): the input's header.
+        """
+        if not cdr.is_little_endian_cdr(data):  # another encoding: let rclpy read it
+            data = serialize_message(deserialize_message(data, Imu))
+        sec, nanosec, end = cdr.read_header(data)
+        body = cdr.body_start(end)
+        gx, gy, gz, ax, ay, az = cdr.imu_vectors(data, body)
+        if not self._update(stamp_to_seconds(sec, nanosec), (gx, gy, gz), (ax, ay, az)):
+            return None
+        f = self.filter
+        x, y, z, w = f.quaternion.tolist()
+        (p00, p01), (p10, p11) = f.tilt_covariance.tolist()
+        orientation = (x, y, z, w, p00, p01, 0.0, p10, p11, 0.0, 0.0, 0.0, self.config.yaw_variance)
+        header = cdr.header_bytes(data[4:end])
+        return (
+            cdr.quaternion_stamped(cdr.header_bytes(data[4:12] + self._attitude_frame_id), x, y, z, w),
+            cdr.vector3_stamped(header, *f.gyro_bias.tolist()),
+            cdr.imu_with_orientation(data, body, header, orientation),
+            cdr.vector3_stamped(header, f.roll, f.pitch, 0.0),
+        )
+
+    def _update(self, t: float, gyro: tuple[float, float, float], accel: tuple[float, float, float]) -> bool:
+        """One filter step; True when there is an estimate to publish."""
         last = self.filter.last_stamp
         if last is not None and last - t > self.config.time_jump_reset:
             self.filter.reset()
             self.restarts += 1
             self.last_restart = f"stamp went back {last - t:.3f} s ({last:.3f} s -> {t:.3f} s): filter restarted"
         try:
-            self.filter.update(t, (w.x, w.y, w.z), (a.x, a.y, a.z))
+            self.filter.update(t, gyro, accel)
         except ValueError as exc:
             self.refused += 1
             self.last_error = str(exc)
             self.refused_by_cause[self.last_error.rpartition("refused: ")[2]] += 1
-            return None
-        f = self.filter
-        if not f.initialized:
-            return None
-        q = f.quaternion
-        quaternion = Quaternion(x=float(q[0]), y=float(q[1]), z=float(q[2]), w=float(q[3]))
-        attitude = QuaternionStamped(quaternion=quaternion)
-        attitude.header.stamp = msg.header.stamp
-        attitude.header.frame_id = self.config.frame_id
-        bias = Vector3Stamped(header=msg.header, vector=_vector3(*f.gyro_bias))
-        roll_pitch = Vector3Stamped(header=msg.header, vector=_vector3(f.roll, f.pitch, 0.0))
-        return KfOutputs(attitude, bias, self._imu_with_orientation(msg, quaternion), roll_pitch)
-
-    def _imu_with_orientation(self, msg: Imu, quaternion: Quaternion) -> Imu:
-        """The input with orientation and its covariance (roll/pitch block, large yaw variance) filled."""
-        p = self.filter.tilt_covariance
-        covariance = [p[0, 0], p[0, 1], 0.0, p[1, 0], p[1, 1], 0.0, 0.0, 0.0, self.config.yaw_variance]
-        return Imu(
-            header=msg.header,
-            orientation=quaternion,
-            orientation_covariance=[float(c) for c in covariance],
-            angular_velocity=msg.angular_velocity,
-            angular_velocity_covariance=msg.angular_velocity_covariance,
-            linear_acceleration=msg.linear_acceleration,
-            linear_acceleration_covariance=msg.linear_acceleration_covariance,
-        )
+            return False
+        return self.filter.initialized

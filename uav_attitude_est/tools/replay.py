@@ -1,7 +1,7 @@
 """`uav_attitude_est replay IN_BAG OUT_BAG`: kf_estimator offline over a bag.
 
 Every message of the input bag is copied to the output bag; each Imu message of the IMU topic
-goes through the same `KfHandler` as the live node (deserialized and serialized by rclpy), and
+goes through the same `KfHandler.handle_cdr` as the live node (serialized bytes in and out), and
 the node's outputs are written under its topic names, with the input's stamps. Parameters: the
 node's, from `--params-file` (entries `/**` and `kf_estimator`), `--mode` overriding.
 """
@@ -11,14 +11,11 @@ from __future__ import annotations
 import argparse
 import sys
 
-from rclpy.serialization import deserialize_message, serialize_message
-from sensor_msgs.msg import Imu
-
 from uav_attitude_est.core.params import MODES
 from uav_attitude_est.data.bags import STORAGES, BagError, BagWriter, iter_raw, topic_types
 from uav_attitude_est.data.params_files import load_params_file
 from uav_attitude_est.data.storage import copy_sidecar_files
-from uav_attitude_est.data.topics import ATTITUDE, IMU_TOPIC, absolute
+from uav_attitude_est.data.topics import IMU_TOPIC, absolute
 from uav_attitude_est.nodes.kf_handler import OUTPUT_TOPICS, KfHandler, kf_config
 from uav_attitude_est.tools.ros_types import type_name
 
@@ -46,26 +43,26 @@ def run(args: argparse.Namespace) -> int:
         clash = sorted(set(types) & {absolute(t) for t in OUTPUT_TOPICS})
         if clash:
             raise BagError(f"bag {args.in_bag!r} already has output topic(s) {clash}: replay a bag of raw data")
-        counts = {topic: 0 for topic in OUTPUT_TOPICS}
+        names = {absolute(topic): type_name(msg_type) for topic, msg_type in OUTPUT_TOPICS.items()}
+        estimates = 0
         with BagWriter(args.out_bag, args.storage) as writer:
-            for topic, msg_type in OUTPUT_TOPICS.items():
-                writer.add_topic(absolute(topic), type_name(msg_type))
+            for topic, name in names.items():
+                writer.add_topic(topic, name)
             for raw in iter_raw(args.in_bag):
                 writer.write_raw(raw.topic, raw.msgtype, raw.timestamp, raw.data)
                 if raw.topic != args.imu_topic:
                     continue
-                outputs = handler.handle(deserialize_message(raw.data, Imu))
+                outputs = handler.handle_cdr(raw.data)
                 if outputs is None:
                     continue
-                for topic, message in outputs.by_topic().items():
-                    data = serialize_message(message)
-                    writer.write_raw(absolute(topic), type_name(OUTPUT_TOPICS[topic]), raw.timestamp, data)
-                    counts[topic] += 1
+                for (topic, name), data in zip(names.items(), outputs, strict=True):
+                    writer.write_raw(topic, name, raw.timestamp, data)
+                estimates += 1
         copied = copy_sidecar_files(args.in_bag, args.out_bag)  # derived data keeps ground truth, licence
     except (ValueError, BagError) as exc:
         print(f"replay: {exc}", file=sys.stderr)
         return 2
-    print(f"replay: mode {handler.config.mode!r}, {counts[ATTITUDE]} estimates written to {args.out_bag}")
+    print(f"replay: mode {handler.config.mode!r}, {estimates} estimates written to {args.out_bag}")
     if copied:
         print(f"replay: copied {', '.join(copied)} from {args.in_bag}")
     if handler.refused:

@@ -1,0 +1,129 @@
+"""The processes around the node under test in benchmarks/node_throughput.py (run by it, not by hand).
+
+    python benchmarks/node_peers.py feeder TOPIC RATE COUNT   # publish COUNT Imu at RATE Hz, stamped at sending
+    python benchmarks/node_peers.py object-relay [--ros-args -r __ns:=/NS]
+    python benchmarks/node_peers.py raw-relay [--ros-args -r __ns:=/NS]
+
+The relays are what kf_estimator is compared with: the same subscription (reliable, deep queue)
+and the same four publishers and spin loop (`runtime.run_node`), but no filter. `object-relay`
+takes sensor_msgs/Imu objects and builds and publishes the four output messages per input from
+message objects, as kf_estimator did before its outputs were serialized by hand; `raw-relay`
+takes the serialized CDR (`raw=True`) and publishes pre-serialized bytes (the input's header
+spliced into fixed messages, so the receiver sees the stamp): the ceiling of a Python node.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import rclpy
+from geometry_msgs.msg import Quaternion, QuaternionStamped, Vector3, Vector3Stamped
+from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import serialize_message
+from sensor_msgs.msg import Imu
+
+from uav_attitude_est.nodes.kf_handler import INPUT_TOPIC, OUTPUT_TOPICS
+from uav_attitude_est.nodes.runtime import input_qos, run_node
+
+QUEUE = 50_000  # reliable and deep enough for every message of a trial: nothing is overwritten
+RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=QUEUE, reliability=ReliabilityPolicy.RELIABLE)
+
+
+def imu_template() -> Imu:
+    """An IMU at rest, level (FLU: +g on z), slightly noisy gyro."""
+    msg = Imu()
+    msg.header.frame_id = "imu_link"
+    msg.angular_velocity.x, msg.angular_velocity.y, msg.angular_velocity.z = 0.001, -0.002, 0.0005
+    msg.linear_acceleration.x, msg.linear_acceleration.y, msg.linear_acceleration.z = 0.05, -0.03, 9.81
+    return msg
+
+
+def feed(topic: str, rate: float, count: int) -> None:
+    """Publish `count` serialized Imu messages at `rate`, each stamped with the time it is sent."""
+    rclpy.init()
+    node = Node("bench_feeder")
+    publisher = node.create_publisher(Imu, topic, RELIABLE)
+    deadline = time.monotonic() + 20.0
+    while publisher.get_subscription_count() < 1:
+        if time.monotonic() > deadline:
+            sys.exit(f"feeder: nobody subscribed to {topic}")
+        time.sleep(0.01)
+    time.sleep(0.3)  # discovery of the reverse direction (acknowledgements) settles
+    data = bytearray(serialize_message(imu_template()))
+    period = 1.0 / rate
+    start = time.perf_counter()
+    for k in range(count):
+        due = start + k * period
+        wait = due - time.perf_counter()
+        if wait > 0:
+            time.sleep(wait)
+        ns = time.time_ns()
+        data[4:8] = (ns // 1_000_000_000).to_bytes(4, "little", signed=True)
+        data[8:12] = (ns % 1_000_000_000).to_bytes(4, "little")
+        publisher.publish(bytes(data))
+    late = time.perf_counter() - (start + (count - 1) * period)
+    print(f"feeder: {count} sent, {late * 1e3:.1f} ms behind schedule at the end", flush=True)
+    time.sleep(1.0)  # keep the writer alive while the last messages are acknowledged
+    node.destroy_node()
+    rclpy.shutdown()
+
+
+class ObjectRelay(Node):
+    """Imu objects in; per input, the four output messages built from message objects."""
+
+    def __init__(self) -> None:
+        super().__init__("object_relay")
+        self._publishers = [self.create_publisher(t, topic, 10) for topic, t in OUTPUT_TOPICS.items()]
+        self.create_subscription(Imu, INPUT_TOPIC, self._on_imu, input_qos("reliable", QUEUE))
+        self.get_logger().info("ready")
+
+    def _on_imu(self, msg: Imu) -> None:
+        quaternion = Quaternion(x=0.0, y=0.0, z=0.0, w=1.0)
+        attitude = QuaternionStamped(quaternion=quaternion)
+        attitude.header.stamp = msg.header.stamp
+        attitude.header.frame_id = "attitude_est"
+        bias = Vector3Stamped(header=msg.header, vector=Vector3(x=0.0, y=0.0, z=0.0))
+        imu = Imu(
+            header=msg.header,
+            orientation=quaternion,
+            orientation_covariance=[0.0] * 9,
+            angular_velocity=msg.angular_velocity,
+            angular_velocity_covariance=msg.angular_velocity_covariance,
+            linear_acceleration=msg.linear_acceleration,
+            linear_acceleration_covariance=msg.linear_acceleration_covariance,
+        )
+        roll_pitch = Vector3Stamped(header=msg.header, vector=Vector3(x=0.0, y=0.0, z=0.0))
+        for publisher, message in zip(self._publishers, (attitude, bias, imu, roll_pitch), strict=True):
+            publisher.publish(message)
+
+
+class RawRelay(Node):
+    """Serialized Imu in; per input, four pre-serialized messages with the input's stamp spliced in."""
+
+    def __init__(self) -> None:
+        super().__init__("raw_relay")
+        self._publishers = [self.create_publisher(t, topic, 10) for topic, t in OUTPUT_TOPICS.items()]
+        # header of 8 stamp bytes at offset 4, then the frame_id: splice the input's stamp there
+        self._templates = [serialize_message(t()) for t in OUTPUT_TOPICS.values()]
+        self.create_subscription(Imu, INPUT_TOPIC, self._on_imu, input_qos("reliable", QUEUE), raw=True)
+        self.get_logger().info("ready")
+
+    def _on_imu(self, data: bytes) -> None:
+        stamp = data[4:12]
+        for publisher, template in zip(self._publishers, self._templates, strict=True):
+            publisher.publish(template[:4] + stamp + template[12:])
+
+
+def main() -> int:
+    command, args = sys.argv[1], sys.argv[2:]
+    if command == "feeder":
+        feed(args[0], float(args[1]), int(args[2]))
+        return 0
+    relay = {"object-relay": ObjectRelay, "raw-relay": RawRelay}[command]
+    return run_node(relay, relay.__name__, ["node_peers", *args])
+
+
+if __name__ == "__main__":
+    sys.exit(main())

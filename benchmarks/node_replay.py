@@ -1,0 +1,95 @@
+"""`replay` throughput on a 1 kHz recording, rosbags I/O included, and where the time goes (issue 9, goal 5).
+
+    python benchmarks/node_replay.py [--seconds 60] [--mode batista] [--storage mcap]
+
+Writes a simulated 1 kHz recording (`sim.rotating_body`: a body turning about every axis, with
+ground truth, as the bundled test bags) to a temporary folder, then runs `uav_attitude_est replay`
+on it in this process: best of `--repeats` for the throughput, then once more under cProfile. The
+profile is split into rosbags reading, rosbags writing, the filter step, KfHandler with the
+message layouts, and the rest (cProfile slows Python calls down: the shares matter, not the
+sums). Real time = input messages / 1000 per second.
+"""
+
+from __future__ import annotations
+
+import argparse
+import cProfile
+import pstats
+import shlex
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from uav_attitude_est.data.bags import ImuSeries, write_bag
+from uav_attitude_est.sim.rotating_body import rotating_body
+from uav_attitude_est.tools.cli import main as cli
+
+RATE = 1000.0
+
+# (part, (file ending, function name) whose cumulative time is that part's), in call order: a part's
+# time excludes the parts called inside it
+PARTS = [
+    ("rosbags reading (iter_raw)", ("data/bags.py", "iter_raw")),
+    ("rosbags writing (BagWriter.write_raw)", ("data/bags.py", "write_raw")),
+    ("rosbags closing the bag (BagWriter.close)", ("data/bags.py", "close")),
+    ("KfHandler.handle_cdr, CDR layouts", ("nodes/kf_handler.py", "handle_cdr")),
+    ("filter step (AttitudeFilter.update)", ("core/api.py", "update")),
+]
+
+
+def recording(folder: Path, seconds: float) -> Path:
+    rec = rotating_body(RATE, seconds)
+    imu = ImuSeries(1000.0 + rec.t, rec.gyro, rec.accel, "imu_link")
+    return write_bag(folder / "input", imu={"/imu/data_raw": imu})
+
+
+def cumulative(stats: pstats.Stats, file_end: str, function: str) -> float:
+    return sum(v[3] for (f, _, name), v in stats.stats.items() if f.endswith(file_end) and name == function)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seconds", type=float, default=60.0, help="length of the recording")
+    parser.add_argument("--mode", default="batista")
+    parser.add_argument("--storage", default="mcap")
+    parser.add_argument("--repeats", type=int, default=3)
+    args = parser.parse_args()
+    print("command: python " + shlex.join(sys.argv))
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        bag = recording(folder, args.seconds)
+        n = int(round(args.seconds * RATE)) + 1
+
+        def replay(k: int) -> None:
+            argv = ["replay", str(bag), str(folder / f"out{k}"), "--mode", args.mode, "--storage", args.storage]
+            if cli(argv) != 0:
+                sys.exit("replay failed")
+
+        best = float("inf")
+        for k in range(args.repeats):
+            start = time.perf_counter()
+            replay(k)
+            best = min(best, time.perf_counter() - start)
+        print(
+            f"replay {args.mode}, {n} Imu messages at {RATE:.0f} Hz ({args.storage}): best {best:.2f} s, "
+            f"{n / best:.0f} msg/s, {n / RATE / best:.1f} x real time"
+        )
+        profiler = cProfile.Profile()
+        profiler.enable()
+        replay(args.repeats)
+        profiler.disable()
+    stats = pstats.Stats(profiler)
+    total = stats.total_tt
+    seconds = {part: cumulative(stats, *where) for part, where in PARTS}
+    seconds["KfHandler.handle_cdr, CDR layouts"] -= seconds["filter step (AttitudeFilter.update)"]
+    seconds["replay loop and the rest"] = total - sum(seconds.values())
+    print(f"profile (cProfile; profiled run {total:.2f} s, {1e6 * total / n:.1f} us/message):")
+    for part, s in seconds.items():
+        print(f"  {part:44s}{s:7.2f} s {100 * s / total:5.1f} %  {1e6 * s / n:6.1f} us/message")
+    print("top functions by own time:")
+    stats.sort_stats("tottime").print_stats(12)
+
+
+if __name__ == "__main__":
+    main()
