@@ -85,7 +85,7 @@ def main() -> None:
     node = Proc([kf, "--ros-args", "-p", f"mode:={args.mode}", "-p", "reliability:=reliable", "-p", "qos_depth:=50000"])
     feeder = None
     try:
-        node.wait_for("ready")
+        node.wait_for("filter ready")
         counter = Counter({"/" + topic: msg_type for topic, msg_type in OUTPUT_TOPICS.items()})
         count = int(args.minutes * 60 * RATE)
         feeder = Proc(

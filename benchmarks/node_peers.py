@@ -24,7 +24,8 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
 from sensor_msgs.msg import Imu
 
-from uav_attitude_est.nodes.kf_handler import INPUT_TOPIC, OUTPUT_TOPICS
+from uav_attitude_est.data.topics import IMU_INPUT
+from uav_attitude_est.nodes.kf_handler import OUTPUT_TOPICS
 from uav_attitude_est.nodes.runtime import input_qos, run_node
 
 QUEUE = 50_000  # reliable and deep enough for every message of a trial: nothing is overwritten
@@ -76,8 +77,8 @@ class ObjectRelay(Node):
     def __init__(self) -> None:
         super().__init__("object_relay")
         self._publishers = [self.create_publisher(t, topic, 10) for topic, t in OUTPUT_TOPICS.items()]
-        self.create_subscription(Imu, INPUT_TOPIC, self._on_imu, input_qos("reliable", QUEUE))
-        self.get_logger().info("ready")
+        self.create_subscription(Imu, IMU_INPUT, self._on_imu, input_qos("reliable", QUEUE))
+        self.get_logger().info("relay ready")
 
     def _on_imu(self, msg: Imu) -> None:
         quaternion = Quaternion(x=0.0, y=0.0, z=0.0, w=1.0)
@@ -107,8 +108,8 @@ class RawRelay(Node):
         self._publishers = [self.create_publisher(t, topic, 10) for topic, t in OUTPUT_TOPICS.items()]
         # header of 8 stamp bytes at offset 4, then the frame_id: splice the input's stamp there
         self._templates = [serialize_message(t()) for t in OUTPUT_TOPICS.values()]
-        self.create_subscription(Imu, INPUT_TOPIC, self._on_imu, input_qos("reliable", QUEUE), raw=True)
-        self.get_logger().info("ready")
+        self.create_subscription(Imu, IMU_INPUT, self._on_imu, input_qos("reliable", QUEUE), raw=True)
+        self.get_logger().info("relay ready")
 
     def _on_imu(self, data: bytes) -> None:
         stamp = data[4:12]

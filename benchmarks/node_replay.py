@@ -21,7 +21,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from uav_attitude_est.data.bags import ImuSeries, write_bag
+from uav_attitude_est.core.series import ImuSeries
+from uav_attitude_est.data.bags import write_bag
 from uav_attitude_est.sim.rotating_body import rotating_body
 from uav_attitude_est.tools.cli import main as cli
 

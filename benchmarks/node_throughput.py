@@ -60,6 +60,9 @@ class Proc:
             self.popen.wait(10)
 
 
+READY = {"object_relay": "relay ready", "raw_relay": "relay ready"}  # kf_estimator: "filter ready"
+
+
 def targets(modes: list[str]) -> dict[str, list[str]]:
     """Name (also its namespace) -> command of each node under test."""
     kf = [str(Path(sys.executable).parent / "kf_estimator"), "--ros-args"]
@@ -180,8 +183,8 @@ def main() -> None:
     procs = {name: Proc(argv) for name, argv in commands.items()}
     receiver = None
     try:
-        for proc in procs.values():
-            proc.wait_for("ready")
+        for name, proc in procs.items():
+            proc.wait_for(READY.get(name, "filter ready"))
         receiver = Receiver(list(commands))
         receiver.wait_matched()
 
