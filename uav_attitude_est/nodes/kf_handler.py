@@ -20,6 +20,7 @@ from sensor_msgs.msg import Imu
 from uav_attitude_est.core.api import AttitudeFilter, make_filter, warm_up
 from uav_attitude_est.core.params import CommonParams
 from uav_attitude_est.core.stamps import stamp_to_seconds
+from uav_attitude_est.data import topics
 from uav_attitude_est.nodes import cdr
 from uav_attitude_est.nodes.specs import (
     ParamSpec,
@@ -31,20 +32,19 @@ from uav_attitude_est.nodes.specs import (
     reliability_specs,
 )
 
-INPUT_TOPIC = "imu/data_raw"
 # Output topic (relative name) -> message type, in the order they are published.
 OUTPUT_TOPICS: dict[str, type] = {
-    "attitude_est": QuaternionStamped,
-    "gyro_bias": Vector3Stamped,
-    "imu/data": Imu,
-    "roll_pitch": Vector3Stamped,
+    topics.ATTITUDE: QuaternionStamped,
+    topics.GYRO_BIAS: Vector3Stamped,
+    topics.IMU_OUTPUT: Imu,
+    topics.ROLL_PITCH: Vector3Stamped,
 }
 
 DEFAULT_YAW_VARIANCE = 1.0e6  # rad^2: yaw is not observed (no magnetometer); "unknown" to consumers
 
 NODE_SPECS: list[ParamSpec] = [
     mode_spec("batista"),
-    frame_id_spec("attitude_est"),
+    frame_id_spec(topics.ATTITUDE),
     ParamSpec(
         "yaw_variance",
         DEFAULT_YAW_VARIANCE,
