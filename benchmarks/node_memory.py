@@ -1,6 +1,6 @@
 """kf_estimator's resident memory over 10 minutes of 1 kHz input (issue 9, goal 4).
 
-    python benchmarks/node_memory.py [--minutes 10] [--mode batista] [--domain-id 107]
+    python benchmarks/node_memory.py [--minutes 10] [--mode batista] [--domain-id 108]
 
 On loopback, in a ROS domain of its own: the installed kf_estimator (reliable input, deep queue),
 a feeder (`node_peers.py feeder`) publishing sensor_msgs/Imu at 1 kHz, and this process
@@ -71,7 +71,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--minutes", type=float, default=10.0)
     parser.add_argument("--mode", default="batista")
-    parser.add_argument("--domain-id", default="107")
+    parser.add_argument("--domain-id", default="108")
     parser.add_argument("--feeder", default="feeder", help="node_peers.py command that feeds (soak: faulty-feeder)")
     args = parser.parse_args()
     os.environ.update(ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", ROS_DOMAIN_ID=args.domain_id)
