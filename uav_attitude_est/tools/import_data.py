@@ -14,7 +14,7 @@ import numpy as np
 
 from uav_attitude_est.data.bags import write_bag
 from uav_attitude_est.data.compact import compress_bag
-from uav_attitude_est.data.groundtruth import mask_to_intervals, write_description
+from uav_attitude_est.data.groundtruth import mask_to_intervals, read_description, write_description
 from uav_attitude_est.data.importers import IMPORTERS, Recording, load, options
 from uav_attitude_est.data.importers.checks import FrameCheck, frame_check
 from uav_attitude_est.data.topics import IMU_FRAME_ID, IMU_TOPIC, REFERENCE_TOPIC
@@ -182,15 +182,15 @@ def run(args: argparse.Namespace) -> int:
         except (OSError, ValueError, KeyError) as exc:
             print(f"import: {file}: {exc}", file=sys.stderr)
             return 1
-        check, against = _checked(rec)
-        summary = (
-            f"{path}: {len(rec.imu)} IMU samples, {len(rec.reference_samples()[0])} reference samples, "
-            f"licence {rec.licence}"
-        )
+        info = read_description(path)
+        summary = f"{path}: {info['samples']} IMU samples, {info['reference_samples']} reference samples, "
+        summary += f"licence {rec.licence}"
+        check = info.get("frame_check")
         if check is not None:
             summary += (
-                f"; at rest accel vs {against} up: {check.up_angle_at_rest_deg:.2f} deg (median of "
-                f"{check.rest_samples}); {against} leads the gyro by {check.rate_lag_samples} sample(s)"
+                f"; at rest accel vs {check['against']} up: {check['up_angle_at_rest_deg']:.2f} deg (median of "
+                f"{check['rest_samples']}); {check['against']} leads the gyro by {check['reference_lead_samples']} "
+                "sample(s)"
             )
         print(summary)
     return 0
