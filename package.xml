@@ -31,8 +31,8 @@
        or numba with pip, and pass skip-keys python3-numba to rosdep install (README). -->
   <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
-  <!-- rosbags (the bag tools only, not the nodes) has no rosdep key and no Debian/Ubuntu package:
-       pip install rosbags (README). -->
+  <!-- rosbags and mcap (the bag tools only, not the nodes) have no rosdep key and no Debian/Ubuntu
+       package: pip install rosbags mcap tqdm (README). -->
 
   <test_depend>python3-pytest</test_depend>
 

@@ -76,7 +76,7 @@ def test_missing_or_bad_file(tmp_path):
 
 def test_writer_refuses_existing_bag_and_bad_shapes(tmp_path):
     io.write_bag(tmp_path / "bag", imu={"/imu": _series(2)})
-    with pytest.raises(io.BagError, match="cannot be created"):
+    with pytest.raises(io.BagError, match=r"exists already \(use --force to replace it\)"):
         io.BagWriter(tmp_path / "bag")
     with io.BagWriter(tmp_path / "b2") as w, pytest.raises(ValueError, match=r"gyro: expected shape \(2, 3\)"):
         w.write_imu("/imu", [0.0, 1.0], np.zeros((3, 3)), np.zeros((2, 3)))

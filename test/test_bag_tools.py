@@ -84,7 +84,7 @@ def test_replay_errors_name_file_and_topic(bag, tmp_path):
     result = _run("replay", str(tmp_path / "missing"), str(tmp_path / "out"))
     assert result.returncode == 2 and "no such file" in result.stderr
     result = _run("replay", str(bag), str(bag))
-    assert result.returncode == 2 and "exists" in result.stderr
+    assert result.returncode == 2 and "is (or holds, or is inside) the input" in result.stderr
 
 
 def test_play_exits_when_done_and_refuses_unknown_topics(bag):

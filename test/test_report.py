@@ -40,7 +40,7 @@ def test_report_of_a_bundled_simulated_bag(tmp_path, capsys):
     assert main(["report", str(BAGS / "sim_E_frd"), "--out", str(out), "--calibrate"]) == 0
     captured = capsys.readouterr()
     assert "10 figures" in captured.out
-    assert "[10/10] inclination_error.png" in captured.err  # progress on stderr
+    assert captured.err == ""  # progress only on a terminal (test_files.py); captured here is not one
     _check_pngs(out, WITH_REFERENCE)
     page = (out / "index.html").read_text()
     assert "Sensor statistics" in page and "Errors against the reference" in page

@@ -19,10 +19,15 @@ from numpy.typing import NDArray
 DESCRIPTION_FILE = "ground_truth.yaml"
 
 
+def description_yaml(description: dict[str, Any]) -> str:
+    """The text of `ground_truth.yaml` (for `BagWriter.add_file` / `write_bag(files=...)`)."""
+    return yaml.safe_dump(description, sort_keys=False, allow_unicode=True)
+
+
 def write_description(bag: str | Path, description: dict[str, Any]) -> Path:
-    """Write `ground_truth.yaml` into the bag directory."""
+    """Write `ground_truth.yaml` into an existing bag directory."""
     path = Path(bag) / DESCRIPTION_FILE
-    path.write_text(yaml.safe_dump(description, sort_keys=False, allow_unicode=True))
+    path.write_text(description_yaml(description))
     return path
 
 

@@ -5,11 +5,35 @@ Plain pyyaml, no rclpy: the nodes (characterizer output), `replay` and the confi
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import difflib
+import warnings
+from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
 import yaml
+
+
+class UnknownParameterWarning(UserWarning):
+    """A params file (or command line) sets parameters the node does not have: a typo, most often."""
+
+
+# Parameters every rclpy node has besides its own (an override of them is not a typo).
+ROS_PARAMETERS = ("use_sim_time", "start_type_description_service")
+
+
+def unknown_parameters(names: Iterable[str], known: Iterable[str]) -> str | None:
+    """None if every name is known; else the sentence that names the others (with the nearest known
+    name, as a typo's likely fix)."""
+    known = [*known, *ROS_PARAMETERS]
+    unknown = sorted(set(names) - set(known))
+    if not unknown:
+        return None
+    parts = []
+    for name in unknown:
+        close = difflib.get_close_matches(name, known, n=1)
+        parts.append(f"{name!r}" + (f" (did you mean {close[0]!r}?)" if close else ""))
+    return f"unknown parameter(s), ignored: {', '.join(parts)}"
 
 
 class _ParamsDumper(yaml.SafeDumper):
@@ -53,11 +77,13 @@ def _flatten(tree: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
     return flat
 
 
-def load_params_file(path: str | Path, node_name: str) -> dict[str, Any]:
+def load_params_file(path: str | Path, node_name: str, known: Iterable[str] | None = None) -> dict[str, Any]:
     """Parameter values a ROS params file gives `node_name` (entries `/**`, `node_name`, `/node_name`).
 
     Entries apply in file order, later ones overriding earlier ones; nested keys become dotted
-    names (`batista: {accel_noise: 0.1}` is `batista.accel_noise`).
+    names (`batista: {accel_noise: 0.1}` is `batista.accel_noise`). With `known` (the node's parameter
+    names), the others are named in an `UnknownParameterWarning`, as the node logs them. Values are
+    not checked here: the node's specs check them (a wrong type names the parameter and its type).
     """
     try:
         tree = yaml.safe_load(Path(path).read_text())
@@ -76,4 +102,7 @@ def load_params_file(path: str | Path, node_name: str) -> dict[str, Any]:
         matched = True
     if not matched:
         raise ValueError(f"params file {str(path)!r}: no entry for '/**' or {node_name!r} (has {list(tree)})")
+    problem = None if known is None else unknown_parameters(values, known)
+    if problem:
+        warnings.warn(f"params file {str(path)!r}: {problem}", UnknownParameterWarning, stacklevel=2)
     return values

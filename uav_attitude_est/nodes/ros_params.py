@@ -25,6 +25,7 @@ from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
+from uav_attitude_est.data.params_files import unknown_parameters
 from uav_attitude_est.nodes.specs import ParamSpec
 
 _TYPES = {
@@ -144,6 +145,9 @@ def configure(
     passed to `apply` (the guard lives as long as the node, which holds its callbacks).
     """
     values = declare(node, specs)
+    unknown = unknown_parameters(node._parameter_overrides, values)  # rclpy ignores them silently
+    if unknown:
+        node.get_logger().warning(unknown)
     try:
         config = build(values)
     except ValueError as exc:

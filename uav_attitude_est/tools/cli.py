@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+import warnings
 
 # command name -> (module under uav_attitude_est.tools, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
@@ -33,8 +34,14 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _one_line_warning(message: Warning | str, category: type[Warning], *rest: object, **kwargs: object) -> None:
+    """Warnings (a bag read in part, ...) as one line on stderr, without the source line."""
+    print(f"warning: {message}", file=sys.stderr, flush=True)
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
+    warnings.showwarning = _one_line_warning
     parser = build_parser()
     # Find the command first, then let its module add its own arguments.
     if argv and argv[0] in COMMANDS:

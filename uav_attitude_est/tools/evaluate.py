@@ -24,6 +24,7 @@ from uav_attitude_est.analysis.runs import RUNNABLE, add_param_argument, parse_p
 from uav_attitude_est.data.bags import QUATERNION_STAMPED, BagError, read_imu, read_quaternions, topic_types
 from uav_attitude_est.data.groundtruth import DESCRIPTION_FILE, intervals_to_mask, read_description
 from uav_attitude_est.data.topics import IMU_TOPIC, REFERENCE_TOPIC
+from uav_attitude_est.tools.progress import bar
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
@@ -120,20 +121,30 @@ def run(args: argparse.Namespace) -> int:
             )
         imu_frame = description.get("imu_frame", "flu")
         reference_topic, reference_kind = reference_of(description, topic_types(ref_bag), args.reference_topic)
-        t_ref, q_ref = read_quaternions(ref_bag, reference_topic)
-        mask = intervals_to_mask(t_ref, description.get("movement_intervals"))
         types = topic_types(args.bag)
         topics = args.estimate_topics
         if topics is None:
             topics = [t for t, m in sorted(types.items()) if m == QUATERNION_STAMPED and t != reference_topic]
-        estimates = {label(description, topic): read_quaternions(args.bag, topic) for topic in topics}
-        if args.run:
-            params = dict(parse_param(p) for p in args.param)
-            params.setdefault("imu_frame", imu_frame)
-            imu = read_imu(args.bag, args.imu_topic)
-            for mode in RUNNABLE if "all" in args.run else args.run:
-                result = run_mode(imu, mode, params)
-                estimates[f"run:{mode}"] = (result.t, result.quaternion)
+        modes = (RUNNABLE if "all" in args.run else args.run) if args.run else []
+        with bar(1 + len(topics) + len(modes), "evaluate", "step") as steps:
+            steps.set_postfix_str(f"reading {reference_topic}", refresh=False)
+            t_ref, q_ref = read_quaternions(ref_bag, reference_topic)
+            steps.update(1)
+            mask = intervals_to_mask(t_ref, description.get("movement_intervals"))
+            estimates = {}
+            for topic in topics:
+                steps.set_postfix_str(f"reading {topic}", refresh=False)
+                estimates[label(description, topic)] = read_quaternions(args.bag, topic)
+                steps.update(1)
+            if modes:
+                params = dict(parse_param(p) for p in args.param)
+                params.setdefault("imu_frame", imu_frame)
+                imu = read_imu(args.bag, args.imu_topic)
+                for mode in modes:
+                    steps.set_postfix_str(f"running {mode}", refresh=False)
+                    result = run_mode(imu, mode, params)
+                    estimates[f"run:{mode}"] = (result.t, result.quaternion)
+                    steps.update(1)
     except (BagError, ValueError) as exc:
         print(f"evaluate: {exc}", file=sys.stderr)
         return 1

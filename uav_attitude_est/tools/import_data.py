@@ -3,21 +3,20 @@
 from __future__ import annotations
 
 import argparse
-import shutil
 import sys
-import tempfile
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from uav_attitude_est.data.bags import write_bag
-from uav_attitude_est.data.compact import compress_bag
-from uav_attitude_est.data.groundtruth import mask_to_intervals, read_description, write_description
+from uav_attitude_est.data.bags import BagError, write_bag
+from uav_attitude_est.data.groundtruth import DESCRIPTION_FILE, description_yaml, mask_to_intervals, read_description
 from uav_attitude_est.data.importers import IMPORTERS, Recording, load, options
 from uav_attitude_est.data.importers.checks import FrameCheck, frame_check
+from uav_attitude_est.data.outputs import OutputError, check_output, is_bag
 from uav_attitude_est.data.topics import IMU_FRAME_ID, IMU_TOPIC, REFERENCE_TOPIC
+from uav_attitude_est.tools.progress import progress
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
@@ -57,6 +56,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--licence", help="licence to record (your own log: e.g. CC-BY-4.0); default the dataset's")
     parser.add_argument("--licence-file", type=Path, help="licence text to copy into the bag (default the dataset's)")
     parser.add_argument("--no-compress", action="store_true", help="write plain mcap (default: zstd chunks)")
+    parser.add_argument("--force", action="store_true", help="replace bags that exist (only bags)")
 
 
 def _checked(rec: Recording) -> tuple[FrameCheck | None, str]:
@@ -108,6 +108,7 @@ def write_recording(
     shift: int = 0,
     compress: bool = True,
     trim: tuple[float, float] | None = None,
+    force: bool = False,
 ) -> Path:
     """The bag of a recording: `/imu/data_raw` for every sample, `/ground_truth/orientation` where the
     reference exists, the format's further topics, its description (`description`), LICENSE (copied from
@@ -117,21 +118,22 @@ def write_recording(
     t_ref, q_ref = rec.reference_samples()
     quaternions = {REFERENCE_TOPIC: (t_ref, q_ref)} if len(t_ref) else {}
     quaternions.update(rec.orientations)
-    with tempfile.TemporaryDirectory() as tmp:
-        target = Path(tmp) / "bag" if compress else path
-        write_bag(
-            target,
-            imu={IMU_TOPIC: replace(rec.imu, frame_id=IMU_FRAME_ID, reference=None)},
-            quaternions=quaternions,
-            vectors=rec.vectors,
-        )
-        write_description(target, info)
-        if rec.licence_file is not None:
-            shutil.copy(rec.licence_file, target / "LICENSE")
-        (target / "ATTRIBUTION.md").write_text(_attribution(rec, source_file, info))
-        if compress:
-            compress_bag(target, path, {"source": info["source"], "licence": rec.licence, "citation": rec.citation})
-    return path
+    files: dict[str, str | Path] = {
+        DESCRIPTION_FILE: description_yaml(info),
+        "ATTRIBUTION.md": _attribution(rec, source_file, info),
+    }
+    if rec.licence_file is not None:
+        files["LICENSE"] = Path(rec.licence_file)
+    return write_bag(
+        path,
+        imu={IMU_TOPIC: replace(rec.imu, frame_id=IMU_FRAME_ID, reference=None)},
+        quaternions=quaternions,
+        vectors=rec.vectors,
+        files=files,
+        force=force,
+        compress=compress,
+        custom_data={"source": info["source"], "licence": rec.licence, "citation": rec.citation},
+    )
 
 
 def _attribution(rec: Recording, source_file: Path, info: dict) -> str:
@@ -163,7 +165,7 @@ def run(args: argparse.Namespace) -> int:
         return 2
     args.out.mkdir(parents=True, exist_ok=True)
     given = {name: getattr(args, name) for name in options()}
-    for file in args.files:
+    for file in progress(args.files, len(args.files), "import", "file"):
         try:
             rec = load(file, args.start_stamp, **given)
             if args.trim:
@@ -173,12 +175,12 @@ def run(args: argparse.Namespace) -> int:
             if args.licence_file:
                 rec = replace(rec, licence_file=args.licence_file)
             path = args.out / (args.name or f"{rec.source}_{rec.name}")
-            if path.exists():
-                print(f"import: {path} exists; remove it first", file=sys.stderr)
-                return 1
-            write_recording(
-                rec, path, file, args.shift_reference, not args.no_compress, tuple(args.trim) if args.trim else None
-            )
+            check_output(path, args.force, inputs=[file], replaceable=is_bag, what="bag")
+            trim = tuple(args.trim) if args.trim else None
+            write_recording(rec, path, file, args.shift_reference, not args.no_compress, trim, args.force)
+        except (BagError, OutputError) as exc:
+            print(f"import: {exc}", file=sys.stderr)
+            return 1
         except (OSError, ValueError, KeyError) as exc:
             print(f"import: {file}: {exc}", file=sys.stderr)
             return 1

@@ -3,7 +3,12 @@
 Topics are subscribed as soon as they appear in the ROS graph (their type is taken from there).
 Every message is handed to the bag writer in its callback, stamped with the node clock's receive
 time (sim time under `--use-sim-time`); on SIGINT/SIGTERM or after `--duration` the writer is
-closed, so nothing received is lost.
+closed, so nothing received is lost. Each topic keeps the QoS profiles its publishers offered
+(metadata.yaml), so `ros2 bag play` offers them again (best effort for a sensor driver's topic).
+
+The bag is written under `.OUT_BAG.partial-PID/` and renamed when closed. A recorder killed outright
+(SIGKILL, power loss) leaves that folder: its complete mcap chunks are readable by every command of
+this package (with a warning saying how much); the next `record` names it and leaves it alone.
 """
 
 from __future__ import annotations
@@ -22,13 +27,13 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
 from uav_attitude_est.data.bags import STORAGES, BagError, BagWriter
-from uav_attitude_est.tools.ros_types import message_class
+from uav_attitude_est.tools.ros_types import bag_qos, message_class
 
 NODE_NAME = "uav_attitude_est_record"
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("out_bag", help="bag directory to create (must not exist)")
+    parser.add_argument("out_bag", help="bag directory to create (must not exist, unless --force)")
     parser.add_argument("topics", nargs="+", help="absolute topic names to record")
     parser.add_argument("--duration", type=float, help="stop after this many seconds (wall clock)")
     parser.add_argument(
@@ -40,6 +45,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--depth", type=int, default=1000, help="subscription QoS history depth")
     parser.add_argument("--storage", choices=sorted(STORAGES), default="mcap")
     parser.add_argument("--use-sim-time", action="store_true", help="stamp receive times from /clock")
+    parser.add_argument("--force", action="store_true", help="replace the bag if it exists")
 
 
 class Recorder(Node):
@@ -61,20 +67,21 @@ class Recorder(Node):
         graph = dict(self.get_topic_names_and_types())
         for topic in [t for t in self.pending if t in graph]:
             msgtype = graph[topic][0]
-            qos = self._qos(topic)
+            offered = [info.qos_profile for info in self.get_publishers_info_by_topic(topic)]
+            qos = self._qos(offered)
             self.create_subscription(message_class(msgtype), topic, self._writer_for(topic, msgtype), qos, raw=True)
-            self.writer.add_topic(topic, msgtype)
+            self.writer.add_topic(topic, msgtype, [bag_qos(p) for p in offered])  # `ros2 bag play` offers them
             self.counts[topic] = 0
             self.pending.remove(topic)
             print(f"record: recording {topic} ({msgtype}, {qos.reliability.name.lower()})", flush=True)
 
-    def _qos(self, topic: str) -> QoSProfile:
+    def _qos(self, offered: list[QoSProfile]) -> QoSProfile:
         """Reliable unless asked otherwise or (auto) a publisher offers only best effort: a reliable
         subscription would not match it."""
         reliability = self.reliability
         if reliability == "auto":
-            offered = [info.qos_profile.reliability for info in self.get_publishers_info_by_topic(topic)]
-            reliability = "best_effort" if ReliabilityPolicy.BEST_EFFORT in offered else "reliable"
+            best_effort = any(p.reliability == ReliabilityPolicy.BEST_EFFORT for p in offered)
+            reliability = "best_effort" if best_effort else "reliable"
         policy = ReliabilityPolicy.BEST_EFFORT if reliability == "best_effort" else ReliabilityPolicy.RELIABLE
         return QoSProfile(depth=self.depth, reliability=policy)
 
@@ -91,7 +98,7 @@ def run(args: argparse.Namespace) -> int:
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda signum, frame: stop.append(signum))
     try:
-        writer = BagWriter(args.out_bag, args.storage)
+        writer = BagWriter(args.out_bag, args.storage, force=args.force, keep_stale=True)
     except BagError as exc:
         print(f"record: {exc}", file=sys.stderr)
         return 2

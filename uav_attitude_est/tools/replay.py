@@ -11,44 +11,58 @@ from __future__ import annotations
 import argparse
 import sys
 
+from sensor_msgs.msg import Imu
+
 from uav_attitude_est.core.params import MODES
-from uav_attitude_est.data.bags import STORAGES, BagError, BagWriter, iter_raw, topic_types
+from uav_attitude_est.data.bags import RELIABLE_QOS, STORAGES, BagError, BagWriter, iter_raw, topic_listing, topics
 from uav_attitude_est.data.params_files import load_params_file
-from uav_attitude_est.data.storage import copy_sidecar_files
+from uav_attitude_est.data.storage import sidecar_files
 from uav_attitude_est.data.topics import IMU_TOPIC, absolute
-from uav_attitude_est.nodes.kf_handler import OUTPUT_TOPICS, KfHandler, kf_config
+from uav_attitude_est.nodes.kf_handler import OUTPUT_TOPICS, SPECS, KfHandler, kf_config
+from uav_attitude_est.tools.progress import progress
 from uav_attitude_est.tools.ros_types import type_name
 
 NODE_NAME = "kf_estimator"
+IMU_TYPE = type_name(Imu)
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("in_bag", help="input bag (rosbag2 directory, .mcap or .db3)")
-    parser.add_argument("out_bag", help="output bag directory (must not exist)")
+    parser.add_argument("out_bag", help="output bag directory (must not exist, unless --force)")
     parser.add_argument("--mode", choices=MODES, help="filter (default: the params file's, else batista)")
     parser.add_argument("--imu-topic", default=IMU_TOPIC, help=f"sensor_msgs/Imu input topic (default {IMU_TOPIC})")
     parser.add_argument("--params-file", help="ROS params file, as for `--ros-args --params-file`")
     parser.add_argument("--storage", choices=sorted(STORAGES), default="mcap", help="output storage")
+    parser.add_argument("--force", action="store_true", help="replace the output bag if it exists (never the input)")
 
 
 def run(args: argparse.Namespace) -> int:
     try:
-        values = load_params_file(args.params_file, NODE_NAME) if args.params_file else {}
+        known = [s.name for s in SPECS]
+        values = load_params_file(args.params_file, NODE_NAME, known) if args.params_file else {}
         if args.mode:
             values["mode"] = args.mode
         handler = KfHandler(kf_config(values))
-        types = topic_types(args.in_bag)
-        if args.imu_topic not in types:
-            raise BagError(f"bag {args.in_bag!r}: no topic {args.imu_topic!r}; the bag has: {', '.join(sorted(types))}")
-        clash = sorted(set(types) & {absolute(t) for t in OUTPUT_TOPICS})
+        inputs = topics(args.in_bag)
+        imu = inputs.get(args.imu_topic)
+        if imu is None or imu.msgtype != IMU_TYPE:
+            problem = "no topic" if imu is None else f"{imu.msgtype}, not {IMU_TYPE}, on"
+            raise BagError(f"bag {args.in_bag!r}: {problem} {args.imu_topic!r}; the bag has: {topic_listing(inputs)}")
+        clash = sorted(set(inputs) & {absolute(t) for t in OUTPUT_TOPICS})
         if clash:
             raise BagError(f"bag {args.in_bag!r} already has output topic(s) {clash}: replay a bag of raw data")
         names = {absolute(topic): type_name(msg_type) for topic, msg_type in OUTPUT_TOPICS.items()}
         estimates = 0
-        with BagWriter(args.out_bag, args.storage) as writer:
-            for topic, name in names.items():
-                writer.add_topic(topic, name)
-            for raw in iter_raw(args.in_bag):
+        copied = sidecar_files(args.in_bag)  # derived data keeps ground truth, licence
+        total = sum(t.count for t in inputs.values())
+        with BagWriter(args.out_bag, args.storage, force=args.force, inputs=[args.in_bag]) as writer:
+            for topic, name in names.items():  # as the node publishes them (reliable, depth 10)
+                writer.add_topic(topic, name, [RELIABLE_QOS])
+            for topic in inputs.values():  # as their publishers offered them (if the bag says; else defaults)
+                writer.add_topic(topic.name, topic.msgtype, topic.qos or None)
+            for file in copied:
+                writer.add_file(file.name, file)
+            for raw in progress(iter_raw(args.in_bag), total, "replay", "msg"):
                 writer.write_raw(raw.topic, raw.msgtype, raw.timestamp, raw.data)
                 if raw.topic != args.imu_topic:
                     continue
@@ -58,13 +72,12 @@ def run(args: argparse.Namespace) -> int:
                 for (topic, name), data in zip(names.items(), outputs, strict=True):
                     writer.write_raw(topic, name, raw.timestamp, data)
                 estimates += 1
-        copied = copy_sidecar_files(args.in_bag, args.out_bag)  # derived data keeps ground truth, licence
     except (ValueError, BagError) as exc:
         print(f"replay: {exc}", file=sys.stderr)
         return 2
     print(f"replay: mode {handler.config.mode!r}, {estimates} estimates written to {args.out_bag}")
     if copied:
-        print(f"replay: copied {', '.join(copied)} from {args.in_bag}")
+        print(f"replay: copied {', '.join(f.name for f in copied)} from {args.in_bag}")
     if handler.refused:
         print(f"replay: {handler.refused} IMU sample(s) refused; last: {handler.last_error}", file=sys.stderr)
     return 0

@@ -17,12 +17,22 @@ from uav_attitude_est.data.bags import (
     topic_types,
 )
 from uav_attitude_est.data.groundtruth import read_description
+from uav_attitude_est.data.outputs import OutputError, StagedOutput, check_output
 from uav_attitude_est.data.topics import GYRO_BIAS_TOPIC, IMU_TOPIC, REFERENCE_TOPIC
+from uav_attitude_est.tools.progress import bar
+
+
+def is_report(path: Path) -> bool:
+    """A folder this command wrote (what --force may replace)."""
+    return path.is_dir() and (path / "index.html").is_file()
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("bag", type=Path, help="bag with an IMU topic (and optionally the reference)")
-    parser.add_argument("--out", type=Path, required=True, help="folder for the PNG files and index.html")
+    parser.add_argument(
+        "--out", type=Path, required=True, help="folder for the PNG files and index.html (new, unless --force)"
+    )
+    parser.add_argument("--force", action="store_true", help="replace the report folder if it exists")
     parser.add_argument("--imu-topic", default=IMU_TOPIC, help=f"default {IMU_TOPIC}")
     parser.add_argument("--reference-topic", default=REFERENCE_TOPIC, help=f"default {REFERENCE_TOPIC} (if present)")
     add_param_argument(parser)
@@ -41,10 +51,11 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from uav_attitude_est.analysis.report import ReportInput, make_report, window_statistics
+    from uav_attitude_est.analysis.report import ReportInput, figure_count, make_report, window_statistics
     from uav_attitude_est.core.inclinometer import accel_bias_from_window
 
     try:
+        check_output(args.out, args.force, [args.bag], is_report, "report folder")
         info = read_description(args.bag)
         imu = read_imu(args.bag, args.imu_topic)
         types = topic_types(args.bag)
@@ -53,7 +64,7 @@ def run(args: argparse.Namespace) -> int:
             reference = read_quaternions(args.bag, args.reference_topic)
         true_bias = read_vectors(args.bag, GYRO_BIAS_TOPIC) if types.get(GYRO_BIAS_TOPIC) == VECTOR3_STAMPED else None
         params = dict(parse_param(p) for p in args.param)
-    except (BagError, ValueError) as exc:
+    except (BagError, OutputError, ValueError) as exc:
         print(f"report: {exc}", file=sys.stderr)
         return 1
     frame = params.setdefault("imu_frame", info.get("imu_frame", "flu"))
@@ -79,6 +90,15 @@ def run(args: argparse.Namespace) -> int:
             return 2
         stats = window_statistics(inp)
         params["accel_bias"] = [float(v) for v in accel_bias_from_window(stats.accel.mean, frame)]
-    figures = make_report(inp, args.out)
+    steps = figure_count(inp) + 4  # the figures, and the inclinometer and three filter runs before them
+    output = StagedOutput(args.out, args.force, [args.bag], is_report, "report folder")
+    with output as target, bar(steps, "report") as b:
+
+        def progress(message: str) -> None:
+            if message.startswith(("[", "estimating")):  # a step done; the sweeps' sub-steps only show
+                b.update(1)
+            b.set_postfix_str(message.strip(), refresh=False)
+
+        figures = make_report(inp, target, progress)
     print(f"{args.out / 'index.html'}: {len(figures)} figures")
     return 0

@@ -6,6 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from uav_attitude_est.data.bags import BagError
+from uav_attitude_est.data.outputs import OutputError, check_output, is_bag
 from uav_attitude_est.sim.bags import write_simulation
 from uav_attitude_est.sim.experiments import EXPERIMENTS, experiment
 from uav_attitude_est.sim.simulate import simulate
@@ -29,7 +31,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--seed", type=int, default=0, help="seed of the noise generator (default 0)")
     parser.add_argument("--no-compress", action="store_true", help="write plain mcap (default: zstd chunks)")
-    parser.add_argument("--force", action="store_true", help="replace bags that exist")
+    parser.add_argument("--force", action="store_true", help="replace bags that exist (only bags)")
 
 
 def bag_name(name: str, frame: str) -> str:
@@ -47,23 +49,15 @@ def run(args: argparse.Namespace) -> int:
     for record in records:
         for frame in frames:
             path = args.out / bag_name(record.name, frame)
-            if path.exists():
-                if not args.force:
-                    print(f"simulate: {path} exists (use --force to replace it)", file=sys.stderr)
-                    return 1
-                _remove_bag(path)
-            sim = simulate(record, rate=args.rate, frame=frame, seed=args.seed)
-            write_simulation(sim, path, compress=not args.no_compress)
+            try:
+                check_output(path, args.force, replaceable=is_bag, what="bag")
+                sim = simulate(record, rate=args.rate, frame=frame, seed=args.seed)
+                write_simulation(sim, path, compress=not args.no_compress, force=args.force)
+            except (BagError, OutputError) as exc:
+                print(f"simulate: {exc}", file=sys.stderr)
+                return 1
             print(
                 f"{path}: experiment {record.name} ({record.description}), {frame}, "
                 f"{len(sim.imu)} samples at {args.rate:g} Hz"
             )
     return 0
-
-
-def _remove_bag(path: Path) -> None:
-    """Remove a bag directory written by this tool (only its own kinds of files)."""
-    for child in path.iterdir():
-        if child.suffix in (".mcap", ".db3", ".yaml", ".md", ".txt") or child.name == "LICENSE":
-            child.unlink()
-    path.rmdir()
