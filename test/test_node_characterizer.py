@@ -134,3 +134,28 @@ def test_window_end_before_start_is_refused(harness, tmp_path):
 
     with pytest.raises(StartupError, match="parameter 'window_end' = 1.0: must be >= window_start"):
         _characterizer(harness, tmp_path / "x.yaml", window_start=2.0, window_end=1.0)
+
+
+@pytest.mark.parametrize(
+    ("window", "messages", "in_window", "status"),
+    [
+        ((0.0, 1.0), [], 0, "no IMU message received since the start"),
+        ((100.0, 200.0), still_imu(200), 0, "is not reached yet: last message at 50.995 s, 99.005 s to go"),
+        ((0.5, 0.5), still_imu(200), 1, "is over with 1 sample(s) in it: need at least 2"),
+        ((0.0, 10.0), still_imu(1) * 5, 5, "the 5 samples in the window all have the stamp 50.000000 s"),
+    ],
+    ids=["no_message", "not_reached", "too_few", "one_stamp"],
+)
+def test_save_says_why_nothing_can_be_written(harness, tmp_path, window, messages, in_window, status):
+    """A window never reached, too few samples, no sampling period: a clear status, no division by zero."""
+    out = tmp_path / "imu.yaml"
+    node = _characterizer(harness, out, window_start=window[0], window_end=window[1])
+    if messages:
+        harness.publish(messages, {})
+        last = stamp_to_seconds(messages[-1].header.stamp.sec, messages[-1].header.stamp.nanosec)
+        assert harness.spin_until(lambda: node.input.last_stamp == last and node.stats.accel.count == in_window)
+        harness.spin_until(lambda: False, 0.2)  # and nothing more arrives
+    response = _call(harness, "/imu_characterizer/save")
+    assert not response.success
+    assert status in response.message and response.message.endswith("nothing written"), response.message
+    assert not out.exists() and list(tmp_path.iterdir()) == []

@@ -119,6 +119,8 @@ def noise_parameters(
     dt = stats.mean_period
     if not np.isfinite(dt) or stats.accel.count < 2:
         raise ValueError("need at least two samples in the window to estimate noise parameters")
+    if dt <= 0.0:  # every sample with one stamp: intensities s2 * dt would all be 0
+        raise ValueError("the samples in the window share one stamp: no sampling period")
     gyro_var = np.diag(stats.gyro.covariance)
     angle_var = np.diag(stats.roll_pitch.covariance)
     # Roll turns about x, pitch about y (FLU and FRD alike): the gyro axes that drive them.

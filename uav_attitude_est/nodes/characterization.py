@@ -12,7 +12,28 @@ from pathlib import Path
 import numpy as np
 
 from uav_attitude_est.core.stats import ImuWindowStats, noise_parameters
+from uav_attitude_est.data.outputs import write_text_file
 from uav_attitude_est.data.params_files import params_yaml
+
+MIN_SAMPLES = 2  # a covariance and a sampling period need two samples
+
+
+def window_status(stats: ImuWindowStats | None, last_stamp: float | None) -> str | None:
+    """Why the window's statistics cannot be saved yet (None: they can), in words for `~/save`."""
+    if stats is None or last_stamp is None:
+        return "no IMU message received since the start (or the last reset or window change)"
+    count = stats.accel.count
+    if count >= MIN_SAMPLES:
+        if not stats.mean_period > 0.0:
+            return f"the {count} samples in the window all have the stamp {stats.t_first:.6f} s: no sampling period"
+        return None
+    window = f"the window {stats.t_start:.3f} .. {stats.t_end:.3f} s (stamps)"
+    if last_stamp < stats.t_start:
+        to_go = stats.t_start - last_stamp
+        return f"{window} is not reached yet: last message at {last_stamp:.3f} s, {to_go:.3f} s to go"
+    if last_stamp > stats.t_end:
+        return f"{window} is over with {count} sample(s) in it: need at least {MIN_SAMPLES} (reset, or widen it)"
+    return f"{window} has {count} sample(s) so far: need at least {MIN_SAMPLES}"
 
 
 def _matrix(m: np.ndarray, scale: float = 1.0) -> str:
@@ -47,9 +68,7 @@ def params_file_text(stats: ImuWindowStats, imu_frame: str, gravity: float) -> s
 
 
 def write_params_file(path: str | Path, stats: ImuWindowStats, imu_frame: str, gravity: float) -> Path:
-    """Write the params file (parent folders created); ValueError if the window has too few samples."""
-    text = params_file_text(stats, imu_frame, gravity)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(text)
-    return path
+    """Write the params file whole or not at all (data.outputs: a reader, or a node killed mid-write,
+    never leaves half a file), parent folders created, the previous one replaced; ValueError if the
+    window has too few samples."""
+    return write_text_file(path, params_file_text(stats, imu_frame, gravity), what="params file")

@@ -21,8 +21,9 @@ from std_srvs.srv import Trigger
 
 from uav_attitude_est.core.stamps import stamp_to_seconds
 from uav_attitude_est.core.stats import ImuWindowStats
+from uav_attitude_est.data.outputs import OutputError
 from uav_attitude_est.data.topics import IMU_INPUT
-from uav_attitude_est.nodes.characterization import summary, write_params_file
+from uav_attitude_est.nodes.characterization import summary, window_status, write_params_file
 from uav_attitude_est.nodes.diagnostics import InputMonitor, Status, WindowFigures, characterizer_status
 from uav_attitude_est.nodes.ros_params import configure
 from uav_attitude_est.nodes.runtime import DiagnosticsPublisher, input_qos, run_node
@@ -127,15 +128,15 @@ class ImuCharacterizer(Node):
 
     def save(self) -> tuple[bool, str]:
         """Write the params file and log the summary; (success, message)."""
-        count = 0 if self.stats is None else self.stats.accel.count
-        if count < 2:
-            return False, f"{count} sample(s) in the window: need at least 2, nothing written"
+        problem = window_status(self.stats, self.input.last_stamp)
+        if problem:
+            return False, f"{problem}; nothing written"
         self.get_logger().info("window statistics:\n" + summary(self.stats))
         try:
             path = write_params_file(self.config.output_file, self.stats, self.config.imu_frame, self.config.gravity)
-        except (OSError, ValueError) as exc:
+        except (OSError, ValueError, OutputError) as exc:
             return False, f"cannot write {self.config.output_file}: {exc}"
-        return True, f"{count} samples; wrote {path}"
+        return True, f"{self.stats.accel.count} samples; wrote {path}"
 
     def _on_save(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         response.success, response.message = self.save()
