@@ -69,7 +69,7 @@ def test_the_node_logs_unknown_parameters(tmp_path, capfd):
     harness = Harness(args=["--ros-args", "--params-file", str(params)])
     try:
         node = KfEstimator(context=harness.context)
-        assert node.handler.config.mode == "scalar"
+        assert node.config.mode == "scalar"
         node.destroy_node()
     finally:
         harness.close()

@@ -70,7 +70,7 @@ class Recorder(Node):
             offered = [info.qos_profile for info in self.get_publishers_info_by_topic(topic)]
             qos = self._qos(offered)
             self.create_subscription(message_class(msgtype), topic, self._writer_for(topic, msgtype), qos, raw=True)
-            self.writer.add_topic(topic, msgtype, [bag_qos(p) for p in offered])  # `ros2 bag play` offers them
+            self.writer.add_topic(topic, msgtype, [bag_qos(p) for p in offered] or None)  # `ros2 bag play` offers them
             self.counts[topic] = 0
             self.pending.remove(topic)
             print(f"record: recording {topic} ({msgtype}, {qos.reliability.name.lower()})", flush=True)
