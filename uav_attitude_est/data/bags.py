@@ -370,6 +370,8 @@ class BagWriter:
             self._output = StagedOutput(self.path, force, inputs, is_bag, "bag", keep_stale)
         except OutputError as exc:
             raise BagError(str(exc)) from None
+        except OSError as exc:  # a folder that cannot be written to, ...
+            raise BagError(f"bag {str(path)!r}: cannot be created: {exc}") from None
         self._writer: Writer | None = None
         try:
             self._writer = Writer(self._output.target, version=9, storage_plugin=STORAGES[storage])

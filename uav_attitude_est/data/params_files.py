@@ -26,7 +26,7 @@ def unknown_parameters(names: Iterable[str], known: Iterable[str]) -> str | None
     """None if every name is known; else the sentence that names the others (with the nearest known
     name, as a typo's likely fix)."""
     known = [*known, *ROS_PARAMETERS]
-    unknown = sorted(set(names) - set(known))
+    unknown = sorted(n for n in set(names) - set(known) if not n.startswith("qos_overrides."))  # rclpy's own
     if not unknown:
         return None
     parts = []
