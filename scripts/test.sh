@@ -1,8 +1,7 @@
 #!/usr/bin/env bash
-# Set up .venv (scripts/setup.sh), lint (ruff) and run the whole test suite. Extra arguments go to pytest.
+# Set up .venv (scripts/setup.sh) and run the whole test suite, lint included (test/test_lint.py runs
+# ruff check and ruff format --check). Extra arguments go to pytest, e.g. -m "core and not slow".
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/setup.sh
-ruff check .
-ruff format --check .
 python -m pytest -q -p no:cacheprovider "$@" test/
