@@ -16,6 +16,7 @@ def _series(n: int = 50, t0: float = 12.3) -> ImuSeries:
     return ImuSeries(t, rng.normal(size=(n, 3)), rng.normal(size=(n, 3)) + [0, 0, 9.81], "imu_link")
 
 
+@pytest.mark.core
 @pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
 def test_round_trip(tmp_path, storage):
     s = _series()
@@ -46,6 +47,7 @@ def test_round_trip(tmp_path, storage):
     assert stamps == sorted(stamps) and len(stamps) == 3 * len(s.t)
 
 
+@pytest.mark.ros
 def test_raw_bytes_are_rclpy_cdr(tmp_path):
     from rclpy.serialization import deserialize_message
     from sensor_msgs.msg import Imu
@@ -57,6 +59,7 @@ def test_raw_bytes_are_rclpy_cdr(tmp_path):
     assert msgs[0].orientation_covariance[0] == -1.0
 
 
+@pytest.mark.core
 def test_missing_topic_lists_the_bag_topics(tmp_path):
     path = io.write_bag(tmp_path / "bag", imu={"/imu/data_raw": _series(2)})
     with pytest.raises(io.BagError, match=r"no topic '/imu/other'; the bag has: /imu/data_raw \(sensor_msgs/msg/Imu\)"):
@@ -65,6 +68,7 @@ def test_missing_topic_lists_the_bag_topics(tmp_path):
         io.read_quaternions(path, "/imu/data_raw")
 
 
+@pytest.mark.core
 def test_missing_or_bad_file(tmp_path):
     with pytest.raises(io.BagError, match="no such file"):
         io.read_imu(tmp_path / "nothing")
@@ -74,6 +78,7 @@ def test_missing_or_bad_file(tmp_path):
         io.read_imu(bad)
 
 
+@pytest.mark.core
 def test_writer_refuses_existing_bag_and_bad_shapes(tmp_path):
     io.write_bag(tmp_path / "bag", imu={"/imu": _series(2)})
     with pytest.raises(io.BagError, match=r"exists already \(use --force to replace it\)"):
@@ -82,6 +87,7 @@ def test_writer_refuses_existing_bag_and_bad_shapes(tmp_path):
         w.write_imu("/imu", [0.0, 1.0], np.zeros((3, 3)), np.zeros((2, 3)))
 
 
+@pytest.mark.core
 def test_sidecar_files_are_what_is_not_the_bag_itself(tmp_path):
     bag = io.write_bag(tmp_path / "bag", imu={"/imu/data_raw": _series(3)}, storage="sqlite3")
     for name in ("ground_truth.yaml", "LICENSE", "bag_0.db3-wal", "old_0.mcap.zstd"):  # sqlite's WAL, a compressed file

@@ -21,6 +21,8 @@ from uav_attitude_est.core.params import MODES
 from uav_attitude_est.core.stamps import nanoseconds_to_seconds
 from uav_attitude_est.data.bags import iter_raw, read_imu, read_quaternions, read_vectors, topic_types
 
+pytestmark = pytest.mark.ros
+
 
 @pytest.fixture(scope="module")
 def bag(tmp_path_factory):
@@ -56,6 +58,7 @@ def test_replay_writes_the_node_outputs_and_the_inputs(bag, tmp_path, mode):
     np.testing.assert_array_equal(read_imu(out, "/imu/data").gyro, imu.gyro)
 
 
+@pytest.mark.slow
 def test_replay_params_file(bag, tmp_path):
     params = tmp_path / "params.yaml"
     params.write_text(
@@ -97,6 +100,7 @@ def test_play_exits_when_done_and_refuses_unknown_topics(bag):
     assert result.returncode == 2 and "no topic(s) ['/nothing']" in result.stderr
 
 
+@pytest.mark.slow
 def test_record_stops_on_sigterm_keeping_everything(bag, tmp_path):
     out = tmp_path / "rec"
     recorder = Process(cli("record", str(out), IMU_TOPIC, REFERENCE_TOPIC))
@@ -108,6 +112,7 @@ def test_record_stops_on_sigterm_keeping_everything(bag, tmp_path):
     assert [m.data for m in iter_raw(out, [IMU_TOPIC])] == [m.data for m in iter_raw(bag, [IMU_TOPIC])]
 
 
+@pytest.mark.slow
 def test_record_duration_and_sim_time_from_play_clock(bag, tmp_path):
     out = tmp_path / "rec"
     recorder = Process(cli("record", str(out), IMU_TOPIC, "--use-sim-time", "--duration", "60"))

@@ -16,6 +16,8 @@ from sensor_msgs.msg import Imu
 
 from uav_attitude_est.nodes import cdr
 
+pytestmark = pytest.mark.ros
+
 FRAMES = ["x" * n for n in range(13)] + ["böx_ünit"]
 SPECIAL = (math.nan, -math.inf, -0.0, 5e-324)
 

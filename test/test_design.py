@@ -5,6 +5,8 @@ import pytest
 
 from uav_attitude_est.core import design
 
+pytestmark = pytest.mark.core
+
 
 def test_scalar_gains_of_the_report():
     # Section 2.1.3: Q = 0.01, R = 0.1 gives 0.316; Q = 0.1, R = 0.01 gives 3.16.

@@ -44,6 +44,7 @@ def _running_filter(refused=None, restarts=0, trace=0.02) -> FilterFigures:
     )
 
 
+@pytest.mark.core
 def test_rate_period_and_jitter_of_what_was_fed():
     # 200 Hz stamps with a gaussian period jitter of 0.5 ms, arriving at 200 Hz over one second
     rng = np.random.default_rng(1)
@@ -63,6 +64,7 @@ def test_rate_period_and_jitter_of_what_was_fed():
     assert again.received == 200 and again.rate == 0.0 and math.isnan(again.stamp_period)
 
 
+@pytest.mark.core
 def test_kf_estimator_ok_then_error_when_the_input_stops():
     diagnostics = KfEstimatorDiagnostics("kf_estimator", "/imu/data_raw")
     monitor = InputMonitor(now=0.0)
@@ -79,6 +81,7 @@ def test_kf_estimator_ok_then_error_when_the_input_stops():
     assert stopped.values["time since last input (s)"] == "1.50" and stopped.values["input rate (Hz)"] == "0.0"
 
 
+@pytest.mark.core
 def test_kf_estimator_warns_of_new_refusals_and_restarts_only_in_their_period():
     diagnostics = KfEstimatorDiagnostics("kf_estimator", "/imu/data_raw")
     monitor = InputMonitor(now=0.0)
@@ -96,6 +99,7 @@ def test_kf_estimator_warns_of_new_refusals_and_restarts_only_in_their_period():
     assert statuses[2].values["filter restarts"] == "1"
 
 
+@pytest.mark.core
 def test_kf_estimator_before_input_while_compiling_and_a_broken_covariance():
     diagnostics = KfEstimatorDiagnostics("kf_estimator", "/imu/data_raw")
     compiling = FilterFigures("batista", False, 40, 0, {}, 0, (math.nan,) * 3, (math.nan,) * 3, math.nan)
@@ -108,6 +112,7 @@ def test_kf_estimator_before_input_while_compiling_and_a_broken_covariance():
     assert broken.level == ERROR and broken.message == "filter covariance is not finite"
 
 
+@pytest.mark.core
 def test_jittery_stamps_warn_with_the_figures():
     monitor = InputMonitor(now=0.0)
     steps = np.tile([0.002, 0.008], 50)  # 100 steps, mean 5 ms, std 3 ms: 60 % of the period
@@ -117,6 +122,7 @@ def test_jittery_stamps_warn_with_the_figures():
     assert status.message == "stamp period jitter 3.00 ms is 60% of the period 5.00 ms"
 
 
+@pytest.mark.core
 def test_inclinometer_refusals():
     monitor = InputMonitor(now=0.0)
     _feed(monitor, np.arange(50) * 0.02, 1000.0 + np.arange(50) * 0.02)
@@ -125,6 +131,7 @@ def test_inclinometer_refusals():
     assert status.name == "inclinometer: inclinometer" and status.values["samples refused: not finite"] == "5"
 
 
+@pytest.mark.core
 def test_characterizer_window_progress():
     monitor = InputMonitor(now=0.0)
     status = characterizer_status(
@@ -182,6 +189,8 @@ def _node(name: str, context, tmp_path):
         ("imu_characterizer", "imu_characterizer: window statistics"),
     ],
 )
+@pytest.mark.ros
+@pytest.mark.slow
 def test_node_publishes_its_status_at_1_hz_and_an_error_when_the_input_stops(bag, tmp_path, name, status_name):
     import time
 

@@ -19,6 +19,8 @@ from uav_attitude_est.core.rotations import inclination_error
 from uav_attitude_est.data.bags import iter_raw, read_quaternions, read_vectors, topic_types
 from uav_attitude_est.tools.ros_types import message_class
 
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
 OUTPUTS = ["/attitude_est", "/gyro_bias", "/imu/data", "/roll_pitch"]
 
 

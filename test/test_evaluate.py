@@ -19,6 +19,8 @@ from uav_attitude_est.data.groundtruth import write_description
 from uav_attitude_est.data.topics import IMU_TOPIC, REFERENCE_TOPIC
 from uav_attitude_est.tools.cli import main
 
+pytestmark = pytest.mark.core
+
 BAGS = Path(__file__).resolve().parent.parent / "bags"
 
 

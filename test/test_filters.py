@@ -11,6 +11,8 @@ from uav_attitude_est.core.params import STANDARD_GRAVITY as GRAVITY
 from uav_attitude_est.core.rotations import inclination_error, roll_pitch_from_quaternion, tilt_quaternion
 from uav_attitude_est.sim.rotating_body import rotating_body
 
+pytestmark = pytest.mark.core
+
 GYRO_BIAS = (0.02, -0.03, 0.01)  # rad/s, about 1-2 deg/s
 
 

@@ -16,6 +16,8 @@ from uav_attitude_est.data.groundtruth import intervals_to_mask, read_descriptio
 from uav_attitude_est.data.topics import REFERENCE_TOPIC
 from uav_attitude_est.tools.cli import main
 
+pytestmark = pytest.mark.core
+
 BAGS = Path(__file__).resolve().parent.parent / "bags"
 
 

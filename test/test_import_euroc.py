@@ -6,6 +6,7 @@ a known attitude, and checks the bag against it.
 from pathlib import Path
 
 import numpy as np
+import pytest
 from scipy.spatial.transform import Rotation
 
 from uav_attitude_est.core.rotations import inclination_error, rotate_to_imu
@@ -13,6 +14,8 @@ from uav_attitude_est.data.bags import read_imu, read_quaternions
 from uav_attitude_est.data.groundtruth import read_description
 from uav_attitude_est.data.topics import REFERENCE_TOPIC
 from uav_attitude_est.tools.cli import main
+
+pytestmark = pytest.mark.core
 
 IMU_HEADER = (
     "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],"

@@ -14,6 +14,8 @@ from uav_attitude_est.core.rotations import (
     tilt_quaternion,
 )
 
+pytestmark = pytest.mark.core
+
 G = 9.80665
 rng = np.random.default_rng(7)
 ROLL = rng.uniform(-np.pi, np.pi, 500)

@@ -21,6 +21,8 @@ from ros2_cli import PACKAGE, ROOT, ROS2, colcon_install, install_env, needs_ros
 from uav_attitude_est.core.params import MODES
 from uav_attitude_est.core.stamps import seconds_to_stamp, stamp_to_seconds
 
+pytestmark = pytest.mark.ros
+
 LAUNCH = ROOT / "launch"
 KINDS = ("py", "xml")
 TEST_TOPIC = "/test/imu"

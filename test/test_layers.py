@@ -43,7 +43,11 @@ def imported_by(module: str) -> list[str]:
     return json.loads(out)
 
 
-@pytest.mark.parametrize("layer", sorted(RULES))
+# the nodes need rclpy to be imported at all: that case is a `ros` test, the others `core`
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "layer", [pytest.param(layer, marks=pytest.mark.ros if layer == "nodes" else pytest.mark.core) for layer in RULES]
+)
 def test_a_layer_imports_only_what_it_may(layer: str) -> None:
     allowed_layers, forbidden_packages = RULES[layer]
     for module in modules_of(layer):
@@ -55,6 +59,7 @@ def test_a_layer_imports_only_what_it_may(layer: str) -> None:
         assert not bad, f"{module} imports the layer(s) {sorted(bad)}"
 
 
+@pytest.mark.core
 def test_every_subpackage_has_a_rule_or_is_the_command_line() -> None:
     subpackages = {m.name for m in pkgutil.iter_modules([str(PACKAGE_DIR)]) if m.ispkg}
     assert subpackages == {*RULES, "tools"}

@@ -21,7 +21,7 @@ import yaml
 from processes import Process, cli
 from ros2_cli import PACKAGE, ROS2, colcon_install, install_env, needs_ros2, ros2
 
-pytestmark = needs_ros2
+pytestmark = [needs_ros2, pytest.mark.ros, pytest.mark.slow]
 
 LOSSLESS = ["-p", "reliability:=reliable", "-p", "qos_depth:=1000"]
 

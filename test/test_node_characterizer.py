@@ -17,6 +17,8 @@ from uav_attitude_est.nodes.imu_characterizer import ImuCharacterizer
 from uav_attitude_est.nodes.inclinometer import Inclinometer
 from uav_attitude_est.nodes.kf_estimator import KfEstimator
 
+pytestmark = pytest.mark.ros
+
 RATE = 200.0
 
 

@@ -13,6 +13,8 @@ from uav_attitude_est.data.bags import read_quaternions
 from uav_attitude_est.nodes.inclinometer import Inclinometer
 from uav_attitude_est.nodes.ros_params import StartupError
 
+pytestmark = pytest.mark.ros
+
 RELIABLE_INPUT = [Parameter("reliability", value="reliable"), Parameter("qos_depth", value=10000)]
 
 

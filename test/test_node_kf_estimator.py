@@ -21,6 +21,8 @@ from uav_attitude_est.nodes.kf_estimator import KfEstimator
 from uav_attitude_est.nodes.kf_handler import DEFAULT_YAW_VARIANCE, SPECS
 from uav_attitude_est.nodes.ros_params import StartupError
 
+pytestmark = pytest.mark.ros
+
 RELIABLE_INPUT = [Parameter("reliability", value="reliable"), Parameter("qos_depth", value=10000)]
 
 
@@ -47,6 +49,7 @@ def _quaternions(msgs):
     return np.array([[m.quaternion.x, m.quaternion.y, m.quaternion.z, m.quaternion.w] for m in msgs])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("mode", MODES)
 def test_each_mode_publishes_the_core_estimates(harness, bag, mode):
     node = harness.add(
@@ -180,6 +183,7 @@ def test_default_sensor_data_qos_receives_from_reliable_publisher(harness, bag):
     harness.publish(imu_messages(bag)[:3], {"/attitude_est": 3})
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("mode", MODES)
 def test_frd_imu(harness, tmp_path, mode):
     """The seed's drone axes (accel z about -9.81 when level): imu_frame frd, angles in its convention."""

@@ -20,6 +20,8 @@ from ros2_cli import colcon_install, install_env
 
 from uav_attitude_est.tools.config_files import config_files
 
+pytestmark = pytest.mark.ros
+
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = "uav_attitude_est"
 NODES = ("kf_estimator", "inclinometer", "imu_characterizer")
@@ -30,6 +32,7 @@ def install(tmp_path_factory) -> Path:
     return colcon_install(tmp_path_factory.mktemp("colcon"))
 
 
+@pytest.mark.slow
 def test_colcon_install_space_has_what_ros2_run_needs(install):
     prefix = install / PACKAGE
     assert (prefix / "share/ament_index/resource_index/packages" / PACKAGE).is_file()
@@ -42,6 +45,7 @@ def test_colcon_install_space_has_what_ros2_run_needs(install):
         assert exe.is_file() and os.access(exe, os.X_OK), exe
 
 
+@pytest.mark.slow
 def test_installed_executable_found_like_ros2_run_starts_and_checks_parameters(install):
     env = install_env(install)
     assert str(install / PACKAGE) in env["AMENT_PREFIX_PATH"].split(os.pathsep)

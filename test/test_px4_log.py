@@ -13,6 +13,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pytest
 from processes import Process, cli, executable
 
 from uav_attitude_est.analysis.evaluation import attitude_errors, pair_by_stamp
@@ -26,6 +27,7 @@ BAG = Path(__file__).resolve().parents[1] / "bags" / "px4_sample"
 WARMUP = 5.0  # s: the filters start from the first accelerometer sample; PX4's estimator ran before the log
 
 
+@pytest.mark.core
 def test_the_bundled_log_is_described_and_in_flu_enu():
     info = read_description(BAG)
     assert info["imu_frame"] == "flu" and info["autopilot_topic"] == ESTIMATE_TOPIC
@@ -38,6 +40,8 @@ def test_the_bundled_log_is_described_and_in_flu_enu():
     assert info["frame_check"]["up_angle_at_rest_deg"] < 0.2 and info["frame_check"]["rate_correlation"] > 0.99
 
 
+@pytest.mark.ros
+@pytest.mark.slow
 def test_live_node_on_a_real_autopilot_recording(tmp_path):
     out = tmp_path / "recorded"
     node = Process(

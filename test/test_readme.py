@@ -5,8 +5,12 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
+import pytest
+
 from uav_attitude_est.core.params import MODES, params_class, ros_parameter_name
 from uav_attitude_est.tools.readme_tables import BLOCK, SPECS_BY_NODE, render
+
+pytestmark = pytest.mark.ros
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 

@@ -16,9 +16,12 @@ def recorded() -> dict:
     return json.loads(rc.RECORD.read_text())
 
 
+@pytest.mark.core
 def test_estimate_is_bit_for_bit_the_recorded(recorded: dict) -> None:
     assert rc.estimate_checksums() == recorded["estimate"]
 
 
+@pytest.mark.ros
+@pytest.mark.slow
 def test_replay_outputs_are_bit_for_bit_the_recorded(recorded: dict, capsys: pytest.CaptureFixture) -> None:
     assert rc.replay_checksums(rc.replay_bags()) == recorded["replay"]

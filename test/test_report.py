@@ -7,6 +7,8 @@ import pytest
 from uav_attitude_est.data.bags import read_imu, write_bag
 from uav_attitude_est.tools.cli import main
 
+pytestmark = pytest.mark.core
+
 BAGS = Path(__file__).resolve().parent.parent / "bags"
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 WITH_REFERENCE = {
@@ -35,6 +37,7 @@ def _check_pngs(out: Path, names: set[str]) -> None:
     assert page.count("<figure>") == len(names)
 
 
+@pytest.mark.slow
 def test_report_of_a_bundled_simulated_bag(tmp_path, capsys):
     out = tmp_path / "report"
     assert main(["report", str(BAGS / "sim_E_frd"), "--out", str(out), "--calibrate"]) == 0
@@ -46,6 +49,7 @@ def test_report_of_a_bundled_simulated_bag(tmp_path, capsys):
     assert "Sensor statistics" in page and "Errors against the reference" in page
 
 
+@pytest.mark.slow
 def test_report_without_reference(tmp_path, capsys):
     imu = read_imu(BAGS / "dfjimu_data_2D_01_imu1")
     bag = write_bag(tmp_path / "imu_only", imu={"/imu/data_raw": imu})

@@ -6,6 +6,8 @@ import pytest
 from uav_attitude_est.core.series import ImuSeries
 from uav_attitude_est.sim.rotating_body import rotating_body
 
+pytestmark = pytest.mark.core
+
 
 def test_a_series_refuses_arrays_of_other_lengths():
     t = np.arange(4) * 0.01

@@ -19,6 +19,8 @@ from uav_attitude_est.data.topics import GYRO_BIAS_TOPIC, REFERENCE_TOPIC
 from uav_attitude_est.sim.experiments import EXPERIMENTS, SENSORS_A, SENSORS_B, SENSORS_C, experiment
 from uav_attitude_est.sim.simulate import simulate
 
+pytestmark = pytest.mark.core
+
 BAGS = Path(__file__).resolve().parent.parent / "bags"
 K = 4.0  # standard errors
 
@@ -179,6 +181,7 @@ def test_inclinometer_variance_of_experiment_c_matches_section_1_4():
     np.testing.assert_array_less(np.abs(variance - [0.6555e-4, 0.4418e-4]), K * standard_error)
 
 
+@pytest.mark.slow
 def test_simulate_command_regenerates_the_bundled_bags(tmp_path, capsys):
     from uav_attitude_est.tools.cli import main
 

@@ -5,6 +5,8 @@ import pytest
 
 from uav_attitude_est.core.stats import ImuWindowStats, RunningStats, noise_parameters
 
+pytestmark = pytest.mark.core
+
 # Seed section 1 (FRD axes): accelerometer and gyro means and covariance matrices.
 EXPERIMENTS = {
     "A": (
