@@ -21,6 +21,8 @@ from uav_attitude_est.data.groundtruth import read_description
 from uav_attitude_est.data.topics import CLIPPING_TOPICS, PX4_ATTITUDE_TOPIC, REFERENCE_TOPIC
 from uav_attitude_est.tools.cli import main
 
+pytestmark = pytest.mark.core
+
 TEMPLATE = Path(__file__).resolve().parent / "data" / "px4_template.ulg"
 G = 9.80665
 RATE_FRD = np.array([0.01, -0.02, 0.03])  # rad/s: what the gyro reads (a test value; below the rest threshold)
