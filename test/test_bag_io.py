@@ -7,7 +7,7 @@ import pytest
 
 from uav_attitude_est.core.series import ImuSeries
 from uav_attitude_est.data import bags as io
-from uav_attitude_est.data.storage import copy_sidecar_files, sidecar_files
+from uav_attitude_est.data.storage import sidecar_files
 
 
 def _series(n: int = 50, t0: float = 12.3) -> ImuSeries:
@@ -93,8 +93,4 @@ def test_sidecar_files_are_what_is_not_the_bag_itself(tmp_path):
     for name in ("ground_truth.yaml", "LICENSE", "bag_0.db3-wal", "old_0.mcap.zstd"):  # sqlite's WAL, a compressed file
         (bag / name).write_text("x")
     assert [p.name for p in sidecar_files(bag)] == ["LICENSE", "ground_truth.yaml"]
-    out = tmp_path / "out"
-    out.mkdir()
-    assert copy_sidecar_files(bag, out) == ["LICENSE", "ground_truth.yaml"]
-    assert sorted(p.name for p in out.iterdir()) == ["LICENSE", "ground_truth.yaml"]
     assert sidecar_files(next(bag.glob("*.db3"))) == []  # a bare storage file has none

@@ -27,6 +27,8 @@ from ros_harness import IMU_TOPIC, REFERENCE_TOPIC, write_test_bag
 from uav_attitude_est.data import bags
 from uav_attitude_est.data.outputs import STAGING_MARK, OutputError, StagedOutput
 
+pytestmark = pytest.mark.ros
+
 
 @pytest.fixture(scope="module")
 def bag(tmp_path_factory):

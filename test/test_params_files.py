@@ -13,6 +13,8 @@ from uav_attitude_est.data.params_files import UnknownParameterWarning, load_par
 from uav_attitude_est.nodes.kf_estimator import KfEstimator
 from uav_attitude_est.nodes.kf_handler import SPECS
 
+pytestmark = pytest.mark.ros
+
 
 def _params(tmp_path, body: str):
     path = tmp_path / "params.yaml"

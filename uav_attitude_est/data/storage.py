@@ -3,13 +3,12 @@
 A rosbag2 directory holds `metadata.yaml` and its storage files: `.mcap` or `.db3` (sqlite3, with the
 `-shm` / `-wal` files sqlite leaves while open), or these compressed whole (`.zstd`, `.lz4`). Anything
 else in it is a sidecar: this package's `ground_truth.yaml`, a dataset's `LICENSE`, `ATTRIBUTION.md`.
-Tools that derive a bag from another (`replay`, compression) copy the sidecars, so the derived bag keeps
-its ground truth, licence and attribution.
+A tool that derives a bag from another (`replay`) copies the sidecars, so the derived bag keeps its ground
+truth, licence and attribution.
 """
 
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
 METADATA_FILE = "metadata.yaml"
@@ -27,12 +26,3 @@ def sidecar_files(bag: str | Path) -> list[Path]:
     if not bag.is_dir():
         return []
     return sorted(p for p in bag.iterdir() if p.is_file() and not is_storage_file(p))
-
-
-def copy_sidecar_files(src: str | Path, dst: str | Path) -> list[str]:
-    """Copy the sidecar files of bag `src` into bag directory `dst`; returns their names."""
-    copied = []
-    for file in sidecar_files(src):
-        shutil.copy2(file, Path(dst) / file.name)
-        copied.append(file.name)
-    return copied
