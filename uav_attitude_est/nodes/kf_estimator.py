@@ -34,7 +34,9 @@ from uav_attitude_est.nodes.ros_params import configure
 from uav_attitude_est.nodes.runtime import DiagnosticsPublisher, input_qos, run_node
 
 NAME = "kf_estimator"
-OUTPUT_QOS_DEPTH = 10
+# A reliable publisher overwrites samples a subscriber has not yet acknowledged beyond this depth: 1 s at
+# 1 kHz, so a recorder that lags (a loaded machine) loses nothing; about 1 MB for the four topics.
+OUTPUT_QOS_DEPTH = 1000
 STARTUP_QUEUE = 20000  # samples kept while the filter compiles: 20 s at 1 kHz (cold compile: about 8 s)
 MAX_TAKEN_PER_WAIT = 100  # messages handled per executor wake-up beyond the first
 

@@ -56,7 +56,7 @@ def run(args: argparse.Namespace) -> int:
         copied = sidecar_files(args.in_bag)  # derived data keeps ground truth, licence
         total = sum(t.count for t in inputs.values())
         with BagWriter(args.out_bag, args.storage, force=args.force, inputs=[args.in_bag]) as writer:
-            for topic, name in names.items():  # as the node publishes them (reliable, depth 10)
+            for topic, name in names.items():  # reliable, as the node publishes them
                 writer.add_topic(topic, name, [RELIABLE_QOS])
             for topic in inputs.values():  # as their publishers offered them (if the bag says; else defaults)
                 writer.add_topic(topic.name, topic.msgtype, topic.qos or None)
