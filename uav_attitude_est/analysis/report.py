@@ -29,8 +29,9 @@ import numpy as np  # noqa: E402
 from numpy.typing import NDArray  # noqa: E402
 
 from uav_attitude_est.analysis.evaluation import attitude_errors, format_table, pair_by_stamp  # noqa: E402
-from uav_attitude_est.analysis.runs import ModeRun, params_for, run_mode  # noqa: E402
+from uav_attitude_est.analysis.runs import params_for, run_mode  # noqa: E402
 from uav_attitude_est.core import design  # noqa: E402
+from uav_attitude_est.core.api import Estimate  # noqa: E402
 from uav_attitude_est.core.params import make_params  # noqa: E402
 from uav_attitude_est.core.rotations import inclination_error, roll_pitch_from_quaternion  # noqa: E402
 from uav_attitude_est.core.series import ImuSeries  # noqa: E402
@@ -124,7 +125,7 @@ def _reference_angles(inp: ReportInput) -> tuple[NDArray, NDArray, NDArray] | No
 
 
 def _plot_angles(
-    ax: plt.Axes, inp: ReportInput, incl: ModeRun, series: list[tuple[str, ModeRun, Any]], angle: str
+    ax: plt.Axes, inp: ReportInput, incl: Estimate, series: list[tuple[str, Estimate, Any]], angle: str
 ) -> bool:
     """One angle over time: the inclinometer (grey), the given estimates, the reference (dashed) if any.
     Y limits from the estimates and the reference. Returns whether a reference was drawn."""
@@ -150,7 +151,7 @@ def _plot_angles(
     return ref is not None
 
 
-def _angle_figure(inp: ReportInput, runs: dict[str, ModeRun], out: Path, angle: str) -> Figure:
+def _angle_figure(inp: ReportInput, runs: dict[str, Estimate], out: Path, angle: str) -> Figure:
     fig, ax = plt.subplots(figsize=(9, 4.5))
     series = [(mode, runs[mode], COLOURS[mode]) for mode in MODES_PLOTTED]
     has_ref = _plot_angles(ax, inp, runs["inclinometer"], series, angle)
@@ -184,7 +185,7 @@ def _limit_to(ax: plt.Axes, series: list[NDArray]) -> None:
     ax.set_ylim(low - pad, high + pad)
 
 
-def _bias_figure(inp: ReportInput, runs: dict[str, ModeRun], out: Path) -> Figure:
+def _bias_figure(inp: ReportInput, runs: dict[str, Estimate], out: Path) -> Figure:
     t0 = inp.imu.t[0]
     fig, axes = plt.subplots(3, 1, figsize=(9, 6.5), sharex=True)
     for i, (ax, axis) in enumerate(zip(axes, "xyz", strict=True)):
@@ -263,7 +264,7 @@ def _bode_figure(inp: ReportInput, out: Path, mode: str) -> Figure:
     )
 
 
-def _sweep_figure(inp: ReportInput, runs: dict[str, ModeRun], out: Path, mode: str, progress: Progress) -> Figure:
+def _sweep_figure(inp: ReportInput, runs: dict[str, Estimate], out: Path, mode: str, progress: Progress) -> Figure:
     base = make_params(mode, **params_for(mode, inp.params))
     fig, axes = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
     cmap = plt.get_cmap("viridis")
@@ -309,7 +310,7 @@ def _sweep_figure(inp: ReportInput, runs: dict[str, ModeRun], out: Path, mode: s
     )
 
 
-def _error_figure(inp: ReportInput, runs: dict[str, ModeRun], out: Path) -> Figure:
+def _error_figure(inp: ReportInput, runs: dict[str, Estimate], out: Path) -> Figure:
     t_ref, q_ref = inp.reference
     t0 = inp.imu.t[0]
     mask = intervals_to_mask(t_ref, inp.movement_intervals)
@@ -368,7 +369,7 @@ def make_report(inp: ReportInput, out: Path, progress: Progress = _stderr_progre
     """Draw every figure into `out` and write `out/index.html`; returns the figures in page order."""
     out.mkdir(parents=True, exist_ok=True)
     total = figure_count(inp)
-    runs: dict[str, ModeRun] = {}
+    runs: dict[str, Estimate] = {}
     for mode in ("inclinometer", *MODES_PLOTTED):
         progress(f"estimating: {mode} over {len(inp.imu.t)} samples")
         runs[mode] = run_mode(inp.imu, mode, inp.params)
@@ -394,7 +395,7 @@ def make_report(inp: ReportInput, out: Path, progress: Progress = _stderr_progre
     return figures
 
 
-def _page(inp: ReportInput, runs: dict[str, ModeRun], figures: list[Figure]) -> str:
+def _page(inp: ReportInput, runs: dict[str, Estimate], figures: list[Figure]) -> str:
     esc = html.escape
     parts = [
         "<!DOCTYPE html>",

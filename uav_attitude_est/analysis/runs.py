@@ -7,33 +7,19 @@ configured accelerometer bias), as a baseline.
 from __future__ import annotations
 
 import argparse
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import yaml
-from numpy.typing import NDArray
 
 from uav_attitude_est import estimate
+from uav_attitude_est.core.api import Estimate
 from uav_attitude_est.core.inclinometer import roll_pitch_from_accel
-from uav_attitude_est.core.params import COMMON_FIELDS, MODES
+from uav_attitude_est.core.params import COMMON_FIELDS, MODES, CommonParams
 from uav_attitude_est.core.rotations import tilt_quaternion
 from uav_attitude_est.core.series import ImuSeries
 
 RUNNABLE = (*MODES, "inclinometer")
-
-
-@dataclass(frozen=True)
-class ModeRun:
-    """Estimates of one mode: `t` (N,), `quaternion` (N, 4) xyzw, `roll`, `pitch` (N,) rad,
-    `gyro_bias` (N, 3) rad/s (NaN where not estimated)."""
-
-    name: str
-    t: NDArray[np.float64]
-    quaternion: NDArray[np.float64]
-    roll: NDArray[np.float64]
-    pitch: NDArray[np.float64]
-    gyro_bias: NDArray[np.float64]
 
 
 def add_param_argument(parser: argparse.ArgumentParser) -> None:
@@ -71,17 +57,24 @@ def params_for(mode: str, params: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def run_mode(imu: ImuSeries, mode: str, params: dict[str, Any] | None = None) -> ModeRun:
-    """Estimates of `mode` (or the inclinometer) over the whole series."""
+def run_mode(imu: ImuSeries, mode: str, params: dict[str, Any] | None = None) -> Estimate:
+    """Estimates of `mode` (or the inclinometer) over the whole series: the core's `Estimate` record. The
+    inclinometer's has the common parameters, and NaN for what it does not estimate (bias, covariance)."""
     params = params or {}
     if mode == "inclinometer":
-        common = {k: v for k, v in params.items() if k in COMMON_FIELDS}
-        frame = common.get("imu_frame", "flu")
-        bias = np.asarray(common.get("accel_bias", (0.0, 0.0, 0.0)), dtype=float)
-        roll, pitch = roll_pitch_from_accel(imu.accel - bias, frame)
-        q = tilt_quaternion(roll, pitch, frame)
-        return ModeRun(mode, imu.t, q, roll, pitch, np.full((len(imu.t), 3), np.nan))
+        common = CommonParams(**{k: v for k, v in params.items() if k in COMMON_FIELDS})
+        roll, pitch = roll_pitch_from_accel(imu.accel - np.asarray(common.accel_bias, dtype=float), common.imu_frame)
+        n = len(imu.t)
+        return Estimate(
+            t=imu.t,
+            quaternion=tilt_quaternion(roll, pitch, common.imu_frame),
+            roll=roll,
+            pitch=pitch,
+            gyro_bias=np.full((n, 3), np.nan),
+            tilt_covariance=np.full((n, 2, 2), np.nan),
+            mode=mode,
+            params=common,
+        )
     if mode not in MODES:
         raise ValueError(f"mode {mode!r}: must be one of {', '.join(RUNNABLE)}")
-    est = estimate(imu.t, imu.gyro, imu.accel, mode=mode, **params_for(mode, params))
-    return ModeRun(mode, est.t, est.quaternion, est.roll, est.pitch, est.gyro_bias)
+    return estimate(imu.t, imu.gyro, imu.accel, mode=mode, **params_for(mode, params))
