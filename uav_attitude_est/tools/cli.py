@@ -18,7 +18,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "play": ("play", "publish a bag's messages on their topics at recorded timing"),
     "record": ("record", "record topics (serialized, as received) into a bag"),
     "simulate": ("simulate", "write synthetic bags of the seed's experiments with ground truth"),
-    "import": ("import_data", "convert real recordings (BROAD, dfjimu, justa) to bags"),
+    "import": ("import_data", "convert real recordings (BROAD, dfjimu, justa, PX4 ULog, EuRoC) to bags"),
     "evaluate": ("evaluate", "compare estimate topics of a bag with its reference orientation"),
     "report": ("report", "the seed report's figures (PNG) and one HTML page from a bag"),
 }
