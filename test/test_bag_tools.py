@@ -16,8 +16,7 @@ from rclpy.qos import qos_profile_sensor_data
 from ros_harness import IMU_TOPIC, REFERENCE_TOPIC, write_test_bag
 from sensor_msgs.msg import Imu
 
-from uav_attitude_est import estimate
-from uav_attitude_est.core.params import MODES
+from uav_attitude_est import MODES, estimate
 from uav_attitude_est.core.stamps import nanoseconds_to_seconds
 from uav_attitude_est.data.bags import iter_raw, read_imu, read_quaternions, read_vectors, topic_types
 

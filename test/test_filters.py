@@ -121,13 +121,11 @@ def test_covariance_stays_symmetric_positive_definite_over_a_million_steps(mode)
         t = (start + np.arange(chunk)) * 1e-3 + rng.uniform(0, 2e-4, chunk)
         gyro = rng.normal(0, 0.5, (chunk, 3))
         accel = np.array([0.0, 0.0, GRAVITY]) + rng.normal(0, 2.0, (chunk, 3))
-        out = [np.empty((chunk, 2)), np.empty((chunk, 4)), np.empty((chunk, 3)), np.empty((chunk, 2, 2))]
-        index, _ = f._module.run_batch(f.x, f.cov, f.memo, f.work, f._p, t, gyro, accel, *out)
-        assert index == -1
-        tilt = out[3]
+        tilt = f.update_batch(t, gyro, accel).tilt_covariance
         np.testing.assert_array_equal(tilt, np.swapaxes(tilt, 1, 2))
         assert np.all(np.linalg.eigvalsh(tilt) > 0)
-        full = f.cov if f.cov.ndim == 3 else f.cov[None]
+        cov = f.state["cov"]
+        full = cov if cov.ndim == 3 else cov[None]
         np.testing.assert_allclose(full, np.swapaxes(full, 1, 2), rtol=0, atol=1e-15)
         assert np.all(np.linalg.eigvalsh(full) > 0)
 
@@ -142,13 +140,13 @@ def test_scalar_and_augmented_settle_on_the_care_gains(rate):
     f = make_filter("scalar", angle_process_noise=(0.01, 0.1), measurement_noise=(0.1, 0.01))
     for k in range(len(t)):
         f.update(t[k], still[k], level[k])
-    p_minus = f.cov[0, 0] + 0.01 * dt
+    p_minus = f.state["cov"][0, 0] + 0.01 * dt
     gain_per_second = p_minus / (p_minus + 0.1 / dt) / dt
     assert gain_per_second == pytest.approx(design.scalar_gain(0.01, 0.1), rel=design.scalar_gain(0.01, 0.1) * dt)
     g = make_filter("augmented", angle_process_noise=(1, 1), bias_process_noise=(1, 1), measurement_noise=(1, 1))
     for k in range(len(t)):
         g.update(t[k], still[k], level[k])
-    c = g.cov[0]
+    c = g.state["cov"][0]
     p00 = c[0, 0] - 2 * dt * c[0, 1] + dt * dt * c[1, 1] + dt + dt**3 / 3
     p01 = c[0, 1] - dt * c[1, 1] - dt * dt / 2
     gains = np.array([p00, p01]) / (p00 + 1.0 / dt) / dt
@@ -176,7 +174,7 @@ def test_bad_samples_are_refused_and_change_nothing(mode):
     f = make_filter(mode)
     f.update(0.0, [0, 0, 0], [0, 0, GRAVITY])
     f.update(0.01, [0.1, 0, 0], [0, 0.5, GRAVITY])
-    before = (f.x.copy(), f.cov.copy(), f.memo.copy())
+    before = f.state.tobytes()
     for t, gyro, accel in [
         (0.02, [np.nan, 0, 0], [0, 0, 9.8]),
         (0.02, [0, 0, 0], [0, np.inf, 9.8]),
@@ -185,8 +183,7 @@ def test_bad_samples_are_refused_and_change_nothing(mode):
     ]:
         with pytest.raises(ValueError, match="refused"):
             f.update(t, gyro, accel)
-    for after, saved in zip((f.x, f.cov, f.memo), before, strict=True):
-        np.testing.assert_array_equal(after, saved)
+    assert f.state.tobytes() == before
     with pytest.raises(ValueError, match="sample 1 "):
         estimate([0.0, 0.0], np.zeros((2, 3)), np.ones((2, 3)), mode=mode)
 

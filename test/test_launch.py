@@ -18,7 +18,7 @@ import pytest
 import yaml
 from ros2_cli import PACKAGE, ROOT, ROS2, colcon_install, install_env, needs_ros2
 
-from uav_attitude_est.core.params import MODES
+from uav_attitude_est.core import modes
 from uav_attitude_est.core.stamps import seconds_to_stamp, stamp_to_seconds
 
 pytestmark = pytest.mark.ros
@@ -44,8 +44,8 @@ def _xml_args(path: Path) -> dict[str, ET.Element]:
 
 
 def test_mode_choices_are_the_modes():
-    assert _python_choices(LAUNCH / "estimator.launch.py")["mode"] == list(MODES)
-    assert [c.get("value") for c in _xml_args(LAUNCH / "estimator.launch.xml")["mode"]] == list(MODES)
+    assert _python_choices(LAUNCH / "estimator.launch.py")["mode"] == list(modes.names())
+    assert [c.get("value") for c in _xml_args(LAUNCH / "estimator.launch.xml")["mode"]] == list(modes.names())
 
 
 @pytest.mark.parametrize("name", ["estimator", "characterizer"])

@@ -13,8 +13,7 @@ from rclpy.parameter import Parameter
 from ros_harness import REFERENCE_TOPIC, Harness, imu_messages, write_test_bag
 from sensor_msgs.msg import Imu
 
-from uav_attitude_est import estimate
-from uav_attitude_est.core.params import MODES
+from uav_attitude_est import MODES, estimate
 from uav_attitude_est.core.rotations import inclination_error, roll_pitch_from_quaternion
 from uav_attitude_est.data.bags import read_imu, read_quaternions
 from uav_attitude_est.nodes.kf_estimator import KfEstimator

@@ -7,7 +7,9 @@ from pathlib import Path
 
 import pytest
 
-from uav_attitude_est.core.params import MODES, params_class, ros_parameter_name
+from uav_attitude_est import MODES
+from uav_attitude_est.core.modes import params_class
+from uav_attitude_est.core.params import ros_parameter_name, rule_of
 from uav_attitude_est.tools.readme_tables import BLOCK, SPECS_BY_NODE, render
 
 pytestmark = pytest.mark.ros
@@ -27,5 +29,5 @@ def test_every_filter_field_of_every_mode_is_in_the_kf_estimator_table():
         for f in dataclasses.fields(params_class(mode)):
             name = ros_parameter_name(mode, f.name)
             row = next(line for line in block.splitlines() if line.startswith(f"| `{name}` |"))
-            assert f"| {f.metadata['unit'] or '-'} |" in row
+            assert f"| {rule_of(f).unit or '-'} |" in row
             assert f.metadata["description"].replace("|", "\\|") in row

@@ -4,7 +4,10 @@ The batch API: `estimate(t, gyro, accel, mode='batista', **params)`; per sample:
 `make_filter(mode, **params).update(t, gyro, accel)`. See the README.
 """
 
+from uav_attitude_est.core import modes
 from uav_attitude_est.core.api import AttitudeFilter, Estimate, estimate, make_filter
-from uav_attitude_est.core.params import MODES, make_params
+from uav_attitude_est.core.modes import make_params
+
+MODES = modes.names()  # the built-in modes; `uav_attitude_est.core.modes.names()` also lists registered ones
 
 __all__ = ["MODES", "AttitudeFilter", "Estimate", "estimate", "make_filter", "make_params"]

@@ -30,24 +30,22 @@ from numpy.typing import NDArray  # noqa: E402
 
 from uav_attitude_est.analysis.evaluation import attitude_errors, format_table, pair_by_stamp  # noqa: E402
 from uav_attitude_est.analysis.runs import params_for, run_mode  # noqa: E402
-from uav_attitude_est.core import design  # noqa: E402
+from uav_attitude_est.core import design, modes  # noqa: E402
 from uav_attitude_est.core.api import Estimate  # noqa: E402
-from uav_attitude_est.core.params import make_params  # noqa: E402
+from uav_attitude_est.core.modes import make_params  # noqa: E402
 from uav_attitude_est.core.rotations import inclination_error, roll_pitch_from_quaternion  # noqa: E402
 from uav_attitude_est.core.series import ImuSeries  # noqa: E402
 from uav_attitude_est.core.stats import ImuWindowStats  # noqa: E402
 from uav_attitude_est.data.groundtruth import intervals_to_mask  # noqa: E402
 
-MODES_PLOTTED = ("scalar", "augmented", "batista")
-SCALAR_RATIOS = (0.1, 1.0, 10.0, 100.0, 1000.0)  # R/Q, s^2 (the seed's "R/Q" ratios)
-AUGMENTED_R_FACTORS = (0.1, 1.0, 10.0, 100.0)  # R relative to the configured R, Q fixed (seed 2.1.6)
-COLOURS = {
-    "scalar": "tab:blue",
-    "augmented": "tab:orange",
-    "batista": "tab:green",
-    "inclinometer": "0.6",
-    "reference": "black",
-}
+# Every registered mode is drawn, in its own colour (`ModeSpec.colour`); the Bode and sweep figures
+# are drawn for the modes that declare a complementary pair or a sweep.
+OTHER_COLOURS = {"inclinometer": "0.6", "reference": "black"}
+
+
+def colour_of(name: str) -> str:
+    """Line colour of a mode, the inclinometer or the reference."""
+    return OTHER_COLOURS[name] if name in OTHER_COLOURS else modes.get(name).colour
 
 
 @dataclass
@@ -133,7 +131,7 @@ def _plot_angles(
     ax.plot(
         _rel(incl.t, t0),
         _degrees(getattr(incl, angle)),
-        color=COLOURS["inclinometer"],
+        color=colour_of("inclinometer"),
         linewidth=0.5,
         label="inclinometer (eqs. 1-2)",
     )
@@ -153,7 +151,7 @@ def _plot_angles(
 
 def _angle_figure(inp: ReportInput, runs: dict[str, Estimate], out: Path, angle: str) -> Figure:
     fig, ax = plt.subplots(figsize=(9, 4.5))
-    series = [(mode, runs[mode], COLOURS[mode]) for mode in MODES_PLOTTED]
+    series = [(mode, runs[mode], colour_of(mode)) for mode in modes.names()]
     has_ref = _plot_angles(ax, inp, runs["inclinometer"], series, angle)
     ax.set_xlabel("time [s]")
     ax.legend(loc="best", fontsize=8)
@@ -162,7 +160,7 @@ def _angle_figure(inp: ReportInput, runs: dict[str, Estimate], out: Path, angle:
     sign = " (FRD: pitch positive nose up)" if inp.imu_frame == "frd" and angle == "pitch" else ""
     return Figure(
         name,
-        f"{angle.capitalize()}{sign} from the inclinometer, the scalar, augmented and Batista "
+        f"{angle.capitalize()}{sign} from the inclinometer, the {', '.join(modes.names())} "
         "filters" + (" and the reference" if has_ref else "") + " (seed Figs. 15-19, 22-25, 32).",
     )
 
@@ -189,10 +187,10 @@ def _bias_figure(inp: ReportInput, runs: dict[str, Estimate], out: Path) -> Figu
     t0 = inp.imu.t[0]
     fig, axes = plt.subplots(3, 1, figsize=(9, 6.5), sharex=True)
     for i, (ax, axis) in enumerate(zip(axes, "xyz", strict=True)):
-        for mode in ("augmented", "batista"):
+        for mode in _bias_modes():
             b = runs[mode].gyro_bias[:, i]
             if np.any(np.isfinite(b)):
-                ax.plot(_rel(runs[mode].t, t0), np.degrees(b), color=COLOURS[mode], label=mode)
+                ax.plot(_rel(runs[mode].t, t0), np.degrees(b), color=colour_of(mode), label=mode)
         if inp.true_gyro_bias is not None:
             ax.plot(
                 _rel(inp.true_gyro_bias[0], t0),
@@ -209,29 +207,25 @@ def _bias_figure(inp: ReportInput, runs: dict[str, Estimate], out: Path) -> Figu
     name = _save(fig, out, "gyro_bias.png")
     return Figure(
         name,
-        "Gyro bias estimated by the augmented filter (x and y: roll and pitch axes) and by the "
-        "Batista filter (all axes)"
+        "Gyro bias estimated by the "
+        + " and the ".join(f"{mode} filter (axes {', '.join(modes.get(mode).bias_axes)})" for mode in _bias_modes())
         + (", with the true bias" if inp.true_gyro_bias is not None else "")
         + " (seed Figs. 20-21, 26-27, 33).",
     )
 
 
+def _bias_modes() -> list[str]:
+    return [mode for mode in modes.names() if modes.get(mode).bias_axes]
+
+
 def _bode_figure(inp: ReportInput, out: Path, mode: str) -> Figure:
+    pair = modes.get(mode).complementary_pair
     params = make_params(mode, **params_for(mode, inp.params))
     w = np.logspace(-3, 3, 400)
     fig, ax = plt.subplots(figsize=(8, 4.5))
     gains = []
     for axis, style in ((0, "-"), (1, ":")):
-        if mode == "scalar":
-            gain = design.scalar_gain(params.angle_process_noise[axis], params.measurement_noise[axis])
-            tfs = design.scalar_transfer_functions(gain)
-            label = f"L = {gain:.3g}"
-        else:
-            gain = design.augmented_gain(
-                params.angle_process_noise[axis], params.bias_process_noise[axis], params.measurement_noise[axis]
-            )
-            tfs = design.augmented_transfer_functions(gain)
-            label = f"L = [{gain[0]:.3g}, {gain[1]:.3g}]"
+        label, tfs = pair.transfer_functions(params, axis)
         gains.append(label)
         axis_name = ("roll", "pitch")[axis]
         ax.semilogx(
@@ -253,40 +247,21 @@ def _bode_figure(inp: ReportInput, out: Path, mode: str) -> Figure:
     ax.set_ylabel("magnitude [dB]")
     ax.grid(alpha=0.3, which="both")
     ax.legend(loc="lower left", fontsize=7)
-    eq = "(15)" if mode == "scalar" else "(18)"
+    eq = pair.equation
     ax.set_title(f"Bode magnitude of the {mode} filter's complementary pair, eq. {eq}")
     name = _save(fig, out, f"bode_{mode}.png")
-    fig_no = "13" if mode == "scalar" else "14"
     return Figure(
         name,
         f"Bode magnitude of transfer functions {eq} ({mode} KF) for the configured gains, "
-        f"roll {gains[0]}, pitch {gains[1]} (seed Fig. {fig_no}); the sum is 0 dB.",
+        f"roll {gains[0]}, pitch {gains[1]} (seed Fig. {pair.seed_figure}); the sum is 0 dB.",
     )
 
 
 def _sweep_figure(inp: ReportInput, runs: dict[str, Estimate], out: Path, mode: str, progress: Progress) -> Figure:
-    base = make_params(mode, **params_for(mode, inp.params))
+    sweep = modes.get(mode).sweep
     fig, axes = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
     cmap = plt.get_cmap("viridis")
-    variants = []
-    if mode == "scalar":
-        for ratio in SCALAR_RATIOS:
-            q = base.angle_process_noise
-            variants.append(
-                (
-                    f"R/Q = {ratio:g} s$^2$ (L = {1 / np.sqrt(ratio):.3g})",
-                    {"measurement_noise": [q[0] * ratio, q[1] * ratio]},
-                )
-            )
-    else:
-        for factor in AUGMENTED_R_FACTORS:
-            r = base.measurement_noise
-            variants.append(
-                (
-                    f"R = {r[1] * factor:.2g}" + (" (configured)" if factor == 1.0 else ""),
-                    {"measurement_noise": [r[0] * factor, r[1] * factor]},
-                )
-            )
+    variants = sweep.variants(make_params(mode, **params_for(mode, inp.params)))
     results = []
     for k, (label, change) in enumerate(variants):
         progress(f"  {mode} sweep {k + 1}/{len(variants)}: {label.replace('$^2$', '^2')}")
@@ -296,11 +271,11 @@ def _sweep_figure(inp: ReportInput, runs: dict[str, Estimate], out: Path, mode: 
     for ax, angle in zip(axes, ("roll", "pitch"), strict=True):
         has_ref = _plot_angles(ax, inp, runs["inclinometer"], series, angle)
     axes[0].legend(loc="best", fontsize=7, ncol=2)
-    what = "R/Q ratios" if mode == "scalar" else "R, with Q fixed"
+    what = sweep.what
     axes[0].set_title(f"{mode.capitalize()} filter for several {what}, {inp.name}")
     axes[-1].set_xlabel("time [s]")
     name = _save(fig, out, f"sweep_{mode}.png")
-    figs = "15-17, 22-23" if mode == "scalar" else "18-19, 24-25"
+    figs = sweep.seed_figures
     return Figure(
         name,
         f"{mode.capitalize()} filter for several {what} (larger R: more trust in the gyro model, "
@@ -316,7 +291,7 @@ def _error_figure(inp: ReportInput, runs: dict[str, Estimate], out: Path) -> Fig
     mask = intervals_to_mask(t_ref, inp.movement_intervals)
     fig, ax = plt.subplots(figsize=(9, 4.5))
     filter_errors = []
-    for mode in ("inclinometer", *MODES_PLOTTED):
+    for mode in ("inclinometer", *modes.names()):
         pairs = pair_by_stamp(runs[mode].t, runs[mode].quaternion, t_ref, q_ref, score_mask=mask)
         err = np.degrees(inclination_error(pairs.q_est, pairs.q_ref))
         if mode != "inclinometer" and len(err):
@@ -324,7 +299,7 @@ def _error_figure(inp: ReportInput, runs: dict[str, Estimate], out: Path) -> Fig
         ax.plot(
             _rel(pairs.t, t0),
             err,
-            color=COLOURS[mode],
+            color=colour_of(mode),
             linewidth=0.8 if mode != "inclinometer" else 0.5,
             label=f"{mode} (RMSE {np.sqrt(np.mean(err**2)):.2f} deg)",
         )
@@ -348,7 +323,15 @@ def _error_figure(inp: ReportInput, runs: dict[str, Estimate], out: Path) -> Fig
 
 def figure_count(inp: ReportInput) -> int:
     """How many figures `make_report` draws for this input."""
-    return 9 + (1 if inp.reference is not None else 0)
+    return 5 + len(_bode_modes()) + len(_sweep_modes()) + (1 if inp.reference is not None else 0)
+
+
+def _bode_modes() -> list[str]:
+    return [mode for mode in modes.names() if modes.get(mode).complementary_pair is not None]
+
+
+def _sweep_modes() -> list[str]:
+    return [mode for mode in modes.names() if modes.get(mode).sweep is not None]
 
 
 def window_statistics(inp: ReportInput) -> ImuWindowStats | None:
@@ -370,7 +353,7 @@ def make_report(inp: ReportInput, out: Path, progress: Progress = _stderr_progre
     out.mkdir(parents=True, exist_ok=True)
     total = figure_count(inp)
     runs: dict[str, Estimate] = {}
-    for mode in ("inclinometer", *MODES_PLOTTED):
+    for mode in ("inclinometer", *modes.names()):
         progress(f"estimating: {mode} over {len(inp.imu.t)} samples")
         runs[mode] = run_mode(inp.imu, mode, inp.params)
     steps: list[Callable[[], Figure]] = [
@@ -379,10 +362,8 @@ def make_report(inp: ReportInput, out: Path, progress: Progress = _stderr_progre
         lambda: _angle_figure(inp, runs, out, "roll"),
         lambda: _angle_figure(inp, runs, out, "pitch"),
         lambda: _bias_figure(inp, runs, out),
-        lambda: _bode_figure(inp, out, "scalar"),
-        lambda: _bode_figure(inp, out, "augmented"),
-        lambda: _sweep_figure(inp, runs, out, "scalar", progress),
-        lambda: _sweep_figure(inp, runs, out, "augmented", progress),
+        *[lambda m=mode: _bode_figure(inp, out, m) for mode in _bode_modes()],
+        *[lambda m=mode: _sweep_figure(inp, runs, out, m, progress) for mode in _sweep_modes()],
     ]
     if inp.reference is not None:
         steps.append(lambda: _error_figure(inp, runs, out))
@@ -436,7 +417,7 @@ def _page(inp: ReportInput, runs: dict[str, Estimate], figures: list[Figure]) ->
             attitude_errors(
                 mode, pair_by_stamp(runs[mode].t, runs[mode].quaternion, t_ref, q_ref, score_mask=mask), inp.imu_frame
             )
-            for mode in ("inclinometer", *MODES_PLOTTED)
+            for mode in ("inclinometer", *modes.names())
         ]
         parts.append(f"<h2>Errors against the reference</h2><pre>{esc(format_table(rows))}</pre>")
     parts.append(f"<h2>Parameters</h2><pre>{esc(str(inp.params))}</pre>")

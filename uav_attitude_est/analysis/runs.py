@@ -13,13 +13,14 @@ import numpy as np
 import yaml
 
 from uav_attitude_est import estimate
+from uav_attitude_est.core import modes
 from uav_attitude_est.core.api import Estimate
 from uav_attitude_est.core.inclinometer import roll_pitch_from_accel
-from uav_attitude_est.core.params import COMMON_FIELDS, MODES, CommonParams
+from uav_attitude_est.core.params import COMMON_FIELDS, CommonParams
 from uav_attitude_est.core.rotations import tilt_quaternion
 from uav_attitude_est.core.series import ImuSeries
 
-RUNNABLE = (*MODES, "inclinometer")
+RUNNABLE = (*modes.names(), "inclinometer")  # the registered modes when this module was imported
 
 
 def add_param_argument(parser: argparse.ArgumentParser) -> None:
@@ -44,9 +45,7 @@ def parse_param(text: str) -> tuple[str, Any]:
 
 def params_for(mode: str, params: dict[str, Any]) -> dict[str, Any]:
     """The parameters that apply to `mode`: common ones, and `<mode>.<name>` or bare names it knows."""
-    from uav_attitude_est.core.params import params_class
-
-    known = {f for f in params_class(mode).__dataclass_fields__}
+    known = {f for f in modes.params_class(mode).__dataclass_fields__}
     out: dict[str, Any] = {}
     for key, value in params.items():
         prefix, _, name = key.rpartition(".")
@@ -75,6 +74,6 @@ def run_mode(imu: ImuSeries, mode: str, params: dict[str, Any] | None = None) ->
             mode=mode,
             params=common,
         )
-    if mode not in MODES:
+    if mode not in modes.names():
         raise ValueError(f"mode {mode!r}: must be one of {', '.join(RUNNABLE)}")
     return estimate(imu.t, imu.gyro, imu.accel, mode=mode, **params_for(mode, params))

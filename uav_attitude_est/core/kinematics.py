@@ -1,9 +1,9 @@
 """Compiled building blocks shared by the filters: inputs, rotations, outputs.
 
-Every function here is compiled with numba (`njit`, cached on disk) and works on small float64
-arrays in place, allocating nothing (batista's scratch matrices are preallocated with the filter,
-its `work` array). Set `NUMBA_DISABLE_JIT=1` to run them as
-plain Python (for debugging). Each filter module repeats the same short `run_batch` loop over
+Every function here is compiled with numba (`njit`, jit.py) and works in place on a mode's
+records, allocating nothing: its `state` (the estimate, its covariance and the last sample), its
+`scratch` (what one step computes and throws away) and its packed parameters (`p`, converted to the
+filter's axes once). Each mode module repeats the same short `update` and `run_batch` wrappers over
 its own `step` and `read`: numba does not cache a compiled loop that takes the step function as an
 argument, and recompiling it in every process would cost seconds.
 
@@ -19,10 +19,10 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
-njit = numba.njit(cache=True, nogil=True)
+from uav_attitude_est.core.frames import FLU_FROM_FRD_MATRIX
+from uav_attitude_est.core.jit import njit
 
 # Gyro bias output of a mode that does not estimate it (a compile-time constant for numba).
 NOT_ESTIMATED = np.full(3, np.nan)
@@ -128,48 +128,86 @@ def write_outputs(roll, pitch, bias_flu, cov_flu, frd, out_roll_pitch, out_quate
     out_cov[1, 0] = sign * cov_flu[1, 0]
 
 
-# Layout of a filter's `memo` array: what a step needs from the previous sample, and scratch.
-T_PREV, INITIALIZED = 0, 1
-W_PREV, A_PREV, W_MEAN, A_MEAN, A_NOW = slice(2, 5), slice(5, 8), slice(8, 11), slice(11, 14), slice(14, 17)
-MEMO_SIZE = 17
-# Layout of the head of a filter's parameter vector (the mode's own parameters follow).
-P_FRD, P_ACCEL_BIAS, P_GYRO_BIAS = 0, slice(1, 4), slice(4, 7)
-COMMON_SIZE = 7
+# What every mode's state record holds besides its own estimate: the last sample, calibrated (FLU).
+INPUT_STATE_FIELDS = [
+    ("initialized", np.bool_),  # False: the next sample starts the filter
+    ("t_prev", np.float64),  # s, stamp of the last sample taken
+    ("w_prev", np.float64, 3),  # rad/s, its gyro rate (FLU)
+    ("a_prev", np.float64, 3),  # m/s^2, its calibrated accelerometer reading (FLU)
+]
+# What every mode's scratch record holds: this step's inputs (recomputed from the state each step).
+INPUT_SCRATCH_FIELDS = [
+    ("a_now", np.float64, 3),  # m/s^2, calibrated accelerometer reading at t (FLU)
+    ("w_mean", np.float64, 3),  # rad/s, mean gyro rate over the interval (FLU)
+    ("a_mean", np.float64, 3),  # m/s^2, mean accelerometer reading over the interval (FLU)
+]
+# The head of every mode's packed parameters: the common parameters, in the filter's axes.
+COMMON_PARAMS_FIELDS = [
+    ("frd", np.bool_),  # imu_frame == 'frd'
+    ("imu_sign", np.float64, 3),  # IMU axes to FLU: (1, -1, -1) for FRD, ones for FLU
+    ("accel_bias", np.float64, 3),  # m/s^2, IMU axes (subtracted before the turn to FLU)
+    ("gyro_bias", np.float64, 3),  # rad/s, FLU axes (turned once here, not in every step)
+]
+
+
+def record_dtype(common: list, own: list) -> np.dtype:
+    """A record type: the common fields, then a mode's own (numba reads records' fields by name)."""
+    return np.dtype(common + own, align=True)
+
+
+def pack_common(params, packed: np.ndarray) -> None:
+    """Fill the common head of a packed parameter record from a `CommonParams` record."""
+    frd = params.imu_frame == "frd"
+    sign = np.diag(FLU_FROM_FRD_MATRIX) if frd else np.ones(3)
+    packed["frd"] = frd
+    packed["imu_sign"] = sign
+    packed["accel_bias"] = params.accel_bias
+    packed["gyro_bias"] = sign * np.asarray(params.gyro_bias, dtype=float)
+
+
+def pack(params, dtype: np.dtype) -> np.ndarray:
+    """A one-element array of the packed parameter record `dtype`: the common head (`pack_common`),
+    then every other field of `dtype` copied from the parameter of the same name."""
+    packed = np.zeros(1, dtype)
+    pack_common(params, packed)
+    for name in dtype.names[len(COMMON_PARAMS_FIELDS) :]:
+        packed[name] = getattr(params, name)
+    return packed
+
+
 # Step status codes (negative: the sample was refused and the state is unchanged).
 FIRST_SAMPLE, UPDATED, NOT_FINITE, TIME_NOT_INCREASING = 1, 0, -1, -2
 
 
 @njit
-def prepare_inputs(memo, p, t, gyro, accel):
+def prepare_inputs(state, scratch, p, t, gyro, accel):
     """Check a sample, turn it into calibrated FLU inputs, and return (status, dt).
 
-    Writes into `memo` the calibrated FLU accelerometer reading at t and, from the second sample
+    Writes into `scratch` the calibrated FLU accelerometer reading at t and, from the second sample
     on, the interval's mean gyro rate and mean accelerometer reading (trapezoidal rule, see the
-    module docstring); then remembers the sample. A refused sample (non-finite values, stamp not
-    after the previous one) changes nothing.
+    module docstring); then remembers the sample in `state`. A refused sample (non-finite values,
+    stamp not after the previous one) changes nothing.
     """
     if not math.isfinite(t):
         return NOT_FINITE, 0.0
     for i in range(3):
         if not (math.isfinite(gyro[i]) and math.isfinite(accel[i])):
             return NOT_FINITE, 0.0
-    first = memo[INITIALIZED] == 0.0
-    dt = 0.0 if first else t - memo[T_PREV]
+    first = not state.initialized
+    dt = 0.0 if first else t - state.t_prev
     if not first and not dt > 0.0:
         return TIME_NOT_INCREASING, 0.0
-    sign = -1.0 if p[P_FRD] != 0.0 else 1.0
-    a_now, w_prev, a_prev = memo[A_NOW], memo[W_PREV], memo[A_PREV]
-    w_mean, a_mean = memo[W_MEAN], memo[A_MEAN]
-    bias = p[P_ACCEL_BIAS]
+    a_now, w_prev, a_prev = scratch.a_now, state.w_prev, state.a_prev
+    w_mean, a_mean = scratch.w_mean, scratch.a_mean
+    sign, bias = p.imu_sign, p.accel_bias
     for i in range(3):
-        axis_sign = 1.0 if i == 0 else sign
-        a_now[i] = axis_sign * (accel[i] - bias[i])
-        w_now = axis_sign * gyro[i]
+        a_now[i] = sign[i] * (accel[i] - bias[i])
+        w_now = sign[i] * gyro[i]
         if not first:
             w_mean[i] = 0.5 * (w_prev[i] + w_now)
             a_mean[i] = 0.5 * (a_prev[i] + a_now[i])
         w_prev[i] = w_now
         a_prev[i] = a_now[i]
-    memo[T_PREV] = t
-    memo[INITIALIZED] = 1.0
+    state.t_prev = t
+    state.initialized = True
     return (FIRST_SAMPLE if first else UPDATED), dt

@@ -12,7 +12,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from uav_attitude_est.core import modes
 from uav_attitude_est.core.inclinometer import accel_bias_from_window, roll_pitch_from_accel
+from uav_attitude_est.core.modes.contract import NoiseStatistics
 from uav_attitude_est.core.params import STANDARD_GRAVITY, ros_parameter_name
 
 
@@ -112,35 +114,28 @@ def noise_parameters(
 
     Means become calibrations (accelerometer bias of section 1.4, gyro bias), variances become
     noise intensities: a white sequence of variance `s2` sampled every `dt` has intensity
-    `s2 * dt` (params.py). The gyro's angle random walk drives the angles (scalar, augmented)
-    and, scaled by `g^2`, the body-axes gravity vector (batista, eq. 26: d/dt x1 = -w x x1).
-    The window should be at rest or in steady hover (Experiments A or C).
+    `s2 * dt` (params.py); each mode says which of its parameters they set
+    (`ModeSpec.noise_parameters`). The window should be at rest or in steady hover (Experiments A or C).
     """
     dt = stats.mean_period
     if not np.isfinite(dt) or stats.accel.count < 2:
         raise ValueError("need at least two samples in the window to estimate noise parameters")
     if dt <= 0.0:  # every sample with one stamp: intensities s2 * dt would all be 0
         raise ValueError("the samples in the window share one stamp: no sampling period")
-    gyro_var = np.diag(stats.gyro.covariance)
-    angle_var = np.diag(stats.roll_pitch.covariance)
-    # Roll turns about x, pitch about y (FLU and FRD alike): the gyro axes that drive them.
-    angle_process_noise = [float(gyro_var[0] * dt), float(gyro_var[1] * dt)]
-    measurement_noise = [float(angle_var[0] * dt), float(angle_var[1] * dt)]
+    noise = NoiseStatistics(
+        period=dt,
+        gyro_variance=np.diag(stats.gyro.covariance),
+        accel_variance=np.diag(stats.accel.covariance),
+        inclinometer_variance=np.diag(stats.roll_pitch.covariance),
+        gravity=float(gravity),
+    )
     values: dict[str, object] = {
         "imu_frame": imu_frame,
         "gravity": float(gravity),
         "accel_bias": [float(v) for v in accel_bias_from_window(stats.accel.mean, imu_frame, gravity)],
         "gyro_bias": [float(v) for v in stats.gyro.mean],
     }
-    per_mode = {
-        "scalar": {"angle_process_noise": angle_process_noise, "measurement_noise": measurement_noise},
-        "augmented": {"angle_process_noise": angle_process_noise, "measurement_noise": measurement_noise},
-        "batista": {
-            "gravity_process_noise": float(gravity**2 * np.mean(gyro_var) * dt),
-            "accel_noise": float(np.mean(np.diag(stats.accel.covariance)) * dt),
-        },
-    }
-    for mode, fields in per_mode.items():
-        for name, value in fields.items():
+    for mode in modes.names():
+        for name, value in modes.get(mode).noise_parameters(noise).items():
             values[ros_parameter_name(mode, name)] = value
     return values

@@ -1,28 +1,30 @@
 """ROS parameter specifications of the nodes, without rclpy: names, defaults, units, ranges, checks.
 
-The filter parameters come from the core's records (`uav_attitude_est.core.params`): one ROS
+The filter parameters come from the core's records (`uav_attitude_est.core.modes`): one ROS
 parameter per field of every mode, common fields top-level and the others `<mode>.<field>`, so
 one params file can carry all modes. Node-level parameters (`mode`, `frame_id`, ...) are listed
 by each node. The same checks run in the live nodes (start-up and run-time sets) and in the
-offline replay, so both accept and refuse the same values with the same messages.
+offline replay, so both accept and refuse the same values with the same messages. The range and
+choice check is the core's (`core.params.Rule.check`, one wording); a spec adds only ROS's type
+strictness (a DOUBLE refuses an integer).
 """
 
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from uav_attitude_est.core import modes
+from uav_attitude_est.core.modes import make_params, params_class
 from uav_attitude_est.core.params import (
     COMMON_FIELDS,
-    MODES,
     CommonParams,
     ParameterError,
-    make_params,
-    params_class,
+    Rule,
     ros_parameter_name,
+    rule_of,
 )
 from uav_attitude_est.data.topics import IMU_INPUT, WORLD_FRAME_ID
 
@@ -68,78 +70,64 @@ class ParamSpec:
             text += "; read at start-up only"
         return text
 
+    @property
+    def rule(self) -> Rule:
+        """The core's rule for this parameter (infinite values allowed: a time window may be open)."""
+        return Rule(self.unit, self.minimum, self.exclusive_minimum, self.maximum, self.choices, self.length, False)
+
     def allowed(self) -> str:
-        """The constraint in words, e.g. "> 0", "one of 'a', 'b'", "3 numbers"."""
-        parts = []
-        if self.choices is not None:
-            parts.append("one of " + ", ".join(map(repr, self.choices)))
-        if self.length is not None:
-            parts.append(f"a list of {self.length} floating-point numbers")
-        if self.minimum is not None:
-            parts.append(f"{'>' if self.exclusive_minimum else '>='} {self.minimum:g}")
-        if self.maximum is not None:
-            parts.append(f"<= {self.maximum:g}")
-        return ", ".join(parts)
+        """The constraint in words, e.g. "> 0", "one of 'a', 'b'", "a list of 3 floating-point numbers"."""
+        return self.rule.allowed()
 
     def check(self, value: Any) -> Any:
-        """The value as the node uses it (lists of floats for arrays); ValueError naming the parameter.
+        """The value as the node uses it (lists of floats for arrays); ParameterError naming the parameter.
 
-        Types are as strict as rclpy's: a DOUBLE parameter refuses an integer (write 9.0, not 9).
+        Types are as strict as rclpy's: a DOUBLE parameter refuses an integer (write 9.0, not 9);
+        the range and choices are checked by the core's `Rule.check`.
         """
-        where = f"parameter '{self.name}' = {value!r}"
         kind = self.kind
         if kind == "double_array":
             values = list(value) if isinstance(value, (list, tuple)) or hasattr(value, "tolist") else None
-            if values is None or (self.length is not None and len(values) != self.length):
-                raise ValueError(f"{where}: must be {self.allowed()}")
-            if not all(isinstance(v, float) for v in values):
-                raise ValueError(f"{where}: must be {self.allowed()} (write 0.0, not 0)")
-            checked = [float(v) for v in values]
+            if values is not None and not all(isinstance(v, float) for v in values):
+                raise ParameterError(self.name, value, f"must be {self.allowed()} (write 0.0, not 0)")
         elif kind == "double":
             if isinstance(value, bool) or not isinstance(value, float):
-                raise ValueError(f"{where}: must be a floating-point number (write 1.0, not 1)")
-            checked = [value]
+                raise ParameterError(self.name, value, "must be a floating-point number (write 1.0, not 1)")
         elif kind == "integer":
             if isinstance(value, bool) or not isinstance(value, int):
-                raise ValueError(f"{where}: must be an integer")
-            checked = [value]
+                raise ParameterError(self.name, value, "must be an integer")
         elif kind == "bool":
             if not isinstance(value, bool):
-                raise ValueError(f"{where}: must be true or false")
+                raise ParameterError(self.name, value, "must be true or false")
             return value
-        else:
-            if not isinstance(value, str):
-                raise ValueError(f"{where}: must be a string")
-            if self.choices is not None and value not in self.choices:
-                raise ValueError(f"{where}: must be {self.allowed()}")
-            return value
-        for v in checked:
-            low_bad = self.minimum is not None and (v <= self.minimum if self.exclusive_minimum else v < self.minimum)
-            high_bad = self.maximum is not None and v > self.maximum
-            if math.isnan(v) or low_bad or high_bad:
-                raise ValueError(f"{where}: must be {self.allowed()}" + (f" [{self.unit}]" if self.unit else ""))
-        return checked if kind == "double_array" else checked[0]
+        elif not isinstance(value, str):
+            raise ParameterError(self.name, value, "must be a string")
+        elif self.choices is None:
+            return value  # any string
+        checked = self.rule.check(self.name, value)
+        return [float(v) for v in checked] if kind == "double_array" else checked
 
 
 def _field_spec(name: str, f: dataclasses.Field) -> ParamSpec:
-    meta = f.metadata
+    rule = rule_of(f)
     default = f.default
     return ParamSpec(
         name=name,
         default=list(default) if isinstance(default, tuple) else default,
-        description=meta["description"],
-        unit=meta["unit"],
-        minimum=meta["minimum"],
-        exclusive_minimum=meta["exclusive_minimum"],
-        choices=meta["choices"],
-        length=meta["length"],
+        description=f.metadata["description"],
+        unit=rule.unit,
+        minimum=rule.minimum,
+        exclusive_minimum=rule.exclusive_minimum,
+        maximum=rule.maximum,
+        choices=rule.choices,
+        length=rule.length,
     )
 
 
 def filter_specs(fields: Iterable[str] | None = None) -> list[ParamSpec]:
     """One spec per filter parameter of every mode (common fields once), or only the common `fields` named."""
     specs: dict[str, ParamSpec] = {}
-    for mode in MODES:
+    for mode in modes.names():
         for f in dataclasses.fields(params_class(mode)):
             name = ros_parameter_name(mode, f.name)
             if name not in specs and (fields is None or f.name in fields):
@@ -155,7 +143,7 @@ def check_all(specs: Iterable[ParamSpec], values: Mapping[str, Any]) -> dict[str
 def filter_params(values: Mapping[str, Any]) -> dict[str, CommonParams]:
     """The parameter record of every mode from ROS parameter values; errors name the ROS parameter."""
     records = {}
-    for mode in MODES:
+    for mode in modes.names():
         fields = {f.name: values[ros_parameter_name(mode, f.name)] for f in dataclasses.fields(params_class(mode))}
         try:
             records[mode] = make_params(mode, **fields)
@@ -171,7 +159,7 @@ def common_params(values: Mapping[str, Any]) -> CommonParams:
 
 def mode_spec(default: str = "batista") -> ParamSpec:
     """The `mode` parameter: which filter runs."""
-    return ParamSpec("mode", default, "filter: " + ", ".join(MODES), choices=MODES)
+    return ParamSpec("mode", default, "filter: " + ", ".join(modes.names()), choices=modes.names())
 
 
 def frame_id_spec(topic: str) -> ParamSpec:

@@ -12,7 +12,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from uav_attitude_est.core.params import MODES
+from uav_attitude_est.core import modes
 from uav_attitude_est.data.params_files import params_yaml
 from uav_attitude_est.nodes import imu_characterizer, inclinometer, kf_handler
 from uav_attitude_est.nodes.specs import ParamSpec
@@ -29,7 +29,7 @@ def _header(title: str) -> str:
 def config_files() -> dict[str, str]:
     """File name -> text of every default parameter file."""
     files = {}
-    for mode in MODES:
+    for mode in modes.names():
         specs = [s for s in kf_handler.SPECS if "." not in s.name or s.name.startswith(f"{mode}.")]
         values = _values(specs) | {"mode": mode}
         title = f"kf_estimator, mode {mode}: `ros2 run uav_attitude_est kf_estimator --ros-args --params-file THIS`"

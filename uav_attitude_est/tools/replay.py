@@ -13,7 +13,7 @@ import sys
 
 from sensor_msgs.msg import Imu
 
-from uav_attitude_est.core.params import MODES
+from uav_attitude_est.core import modes
 from uav_attitude_est.data.bags import RELIABLE_QOS, STORAGES, BagError, BagWriter, iter_raw, topic_listing, topics
 from uav_attitude_est.data.params_files import load_params_file
 from uav_attitude_est.data.storage import sidecar_files
@@ -29,7 +29,7 @@ IMU_TYPE = type_name(Imu)
 def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("in_bag", help="input bag (rosbag2 directory, .mcap or .db3)")
     parser.add_argument("out_bag", help="output bag directory (must not exist, unless --force)")
-    parser.add_argument("--mode", choices=MODES, help="filter (default: the params file's, else batista)")
+    parser.add_argument("--mode", choices=modes.names(), help="filter (default: the params file's, else batista)")
     parser.add_argument("--imu-topic", default=IMU_TOPIC, help=f"sensor_msgs/Imu input topic (default {IMU_TOPIC})")
     parser.add_argument("--params-file", help="ROS params file, as for `--ros-args --params-file`")
     parser.add_argument("--storage", choices=sorted(STORAGES), default="mcap", help="output storage")

@@ -1,0 +1,62 @@
+"""numba's `njit` for the core, with an on-disk cache that cannot serve code older than its source.
+
+numba's own cache is keyed by the compiled function's file alone: after an edit to kinematics.py, a
+filter step that calls it (and inlined it) would still be loaded, stale, from the step's cache. Here
+every compiled function of the core is cached in a directory named after a hash of all the core's
+sources (and numba's version): any edit to any of them selects a new, empty directory, so nothing
+compiled from older sources is ever loaded. Old directories are left for the user to delete.
+
+Where: `$NUMBA_CACHE_DIR/uav_attitude_est/<hash>` if NUMBA_CACHE_DIR is set, else
+`$XDG_CACHE_HOME/uav_attitude_est/numba/<hash>` (default `~/.cache/...`). If that folder cannot be
+created, numba falls back to its usual locations (beside the sources, or its user-wide cache).
+Set `NUMBA_DISABLE_JIT=1` to run everything as plain Python (for debugging).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from pathlib import Path
+
+import numba
+from numba.core.caching import CacheImpl, UserProvidedCacheLocator
+
+CORE_DIR = Path(__file__).resolve().parent
+
+
+def source_hash() -> str:
+    """sha256 (16 hex digits) of every .py file of the core, in path order, and numba's version."""
+    h = hashlib.sha256(numba.__version__.encode())
+    for path in sorted(CORE_DIR.rglob("*.py")):
+        h.update(str(path.relative_to(CORE_DIR)).encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()[:16]
+
+
+def cache_root() -> Path:
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        return Path(os.environ["NUMBA_CACHE_DIR"]) / "uav_attitude_est"
+    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "uav_attitude_est" / "numba"
+
+
+CACHE_DIR = cache_root() / source_hash()
+
+
+class _SourceHashLocator(UserProvidedCacheLocator):
+    """Caches the core's functions under CACHE_DIR; declines every other file (numba's usual locators)."""
+
+    def __init__(self, py_func, py_file) -> None:
+        super().__init__(py_func, py_file)
+        self._cache_path = str(CACHE_DIR / self.get_suitable_cache_subpath(py_file))
+
+    @classmethod
+    def from_function(cls, py_func, py_file):
+        if not Path(py_file).resolve().is_relative_to(CORE_DIR):
+            return None
+        return super(UserProvidedCacheLocator, cls).from_function(py_func, py_file)
+
+
+if _SourceHashLocator not in CacheImpl._locator_classes:
+    CacheImpl._locator_classes.insert(0, _SourceHashLocator)
+
+njit = numba.njit(cache=True, nogil=True)

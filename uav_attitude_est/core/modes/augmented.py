@@ -1,0 +1,211 @@
+"""Angle and gyro-bias Kalman filter per axis: seed sections 2.1.4 and 2.2.4, eqs. (11)-(13), (23)-(25).
+
+Model per axis, state x = [angle, b] (roll with the x-gyro bias, pitch with the y-gyro bias):
+    d/dt [angle, b] = [[0, -1], [0, 0]] [angle, b] + [1, 0] w_m + noise,    y = [1, 0] x + n,
+with intensities Q = diag(q_angle, q_bias) (rad^2/s, rad^2/s^3) and R (rad^2*s). Its stationary
+gain is the CARE solution (design.py; [sqrt(3), -1] for Q = I, R = 1) and the complementary pair
+(18). The z-gyro bias is not observable from gravity: the `gyro_bias` parameter's z is used.
+
+Sampled form (per sample, dt from the stamps):
+- prediction: the mean gyro rate minus the bias estimate turns the body-axes 'up' direction
+  (kinematics.py; the seed's `angle += (w_m - b) dt` near hover); the covariance uses the
+  exact transition F = [[1, -dt], [0, 1]] and the exact process noise of the white-noise model
+      Qd = [[q_angle dt + q_bias dt^3/3, -q_bias dt^2/2], [-q_bias dt^2/2, q_bias dt]].
+- correction: H = [1, 0], measurement variance R / dt, roll innovation wrapped to [-pi, pi).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from uav_attitude_est.core import design
+from uav_attitude_est.core import kinematics as km
+from uav_attitude_est.core.jit import njit
+from uav_attitude_est.core.modes import scalar
+from uav_attitude_est.core.modes.contract import ComplementaryPair, ModeSpec, NoiseStatistics, Sweep
+from uav_attitude_est.core.params import positive
+
+
+@dataclass(frozen=True)
+class AugmentedParams(scalar.ScalarParams):
+    """Angle and gyro bias per axis, seed eqs. (11)-(13), (23)-(25): the scalar filter's
+    parameters and those of the bias state."""
+
+    bias_process_noise: tuple[float, float] = positive(
+        "rad^2/s^3", "Q[1,1]: intensity of the gyro bias random walk, [roll (x), pitch (y)]", (1e-8, 1e-8), length=2
+    )
+    initial_bias_variance: float = positive("rad^2/s^2", "P(0)[1,1]: variance of the initial gyro bias", 1e-4)
+
+
+STATE = km.record_dtype(
+    km.INPUT_STATE_FIELDS,
+    [
+        ("roll_pitch", np.float64, 2),  # rad, FLU
+        ("bias", np.float64, 2),  # rad/s, x- and y-gyro bias (FLU): roll's and pitch's
+        ("cov", np.float64, (2, 2, 2)),  # cov[axis]: covariance of (angle, bias) of that axis
+    ],
+)
+SCRATCH = scalar.SCRATCH
+PARAMS = km.record_dtype(
+    km.COMMON_PARAMS_FIELDS,
+    [
+        ("angle_process_noise", np.float64, 2),
+        ("bias_process_noise", np.float64, 2),
+        ("measurement_noise", np.float64, 2),
+        ("initial_angle_variance", np.float64),
+        ("initial_bias_variance", np.float64),
+    ],
+)
+
+
+def pack(params: AugmentedParams) -> np.ndarray:
+    return km.pack(params, PARAMS)
+
+
+def set_state(state, roll: float, pitch: float, gyro_bias: np.ndarray, accel_norm: float) -> None:
+    """Overwrite the estimate with a given FLU attitude and x/y gyro bias."""
+    state["roll_pitch"] = roll, pitch
+    state["bias"] = gyro_bias[0], gyro_bias[1]
+
+
+@njit
+def _start(state, p, measured):
+    """The first sample: the inclinometer's angles, the `gyro_bias` parameter, covariance P(0)."""
+    state.roll_pitch[0], state.roll_pitch[1] = measured
+    state.bias[0], state.bias[1] = p.gyro_bias[0], p.gyro_bias[1]
+    state.cov[:, :, :] = 0.0
+    for axis in range(2):
+        state.cov[axis, 0, 0], state.cov[axis, 1, 1] = p.initial_angle_variance, p.initial_bias_variance
+
+
+@njit
+def _predict(state, scratch, p, dt):
+    """Turn 'up' by the mean rate minus the bias; P = F P F^T + Qd per axis. Returns the predicted angles."""
+    rate, up = scratch.rate, scratch.up
+    rate[0] = scratch.w_mean[0] - state.bias[0]
+    rate[1] = scratch.w_mean[1] - state.bias[1]
+    rate[2] = scratch.w_mean[2] - p.gyro_bias[2]
+    km.flu_up_direction(state.roll_pitch[0], state.roll_pitch[1], up)
+    km.rotate_gravity(rate, dt, up, up)
+    for axis in range(2):
+        c = state.cov[axis]
+        q_angle, q_bias = p.angle_process_noise[axis], p.bias_process_noise[axis]
+        p00 = c[0, 0] - 2.0 * dt * c[0, 1] + dt * dt * c[1, 1] + q_angle * dt + q_bias * dt**3 / 3.0
+        p01 = c[0, 1] - dt * c[1, 1] - q_bias * dt * dt / 2.0
+        p11 = c[1, 1] + q_bias * dt
+        c[0, 0], c[0, 1], c[1, 0], c[1, 1] = p00, p01, p01, p11
+    return km.flu_roll_pitch(up)
+
+
+@njit
+def _correct(state, p, dt, predicted, measured):
+    """H = [1, 0], measurement variance R / dt; P = P- - K S K^T written so that it stays symmetric."""
+    for axis in range(2):
+        c = state.cov[axis]
+        p00, p01, p11 = c[0, 0], c[0, 1], c[1, 1]
+        innovation_variance = p00 + p.measurement_noise[axis] / dt
+        gain_angle, gain_bias = p00 / innovation_variance, p01 / innovation_variance
+        innovation = km.wrap_angle(measured[axis] - predicted[axis])
+        state.roll_pitch[axis] = predicted[axis] + gain_angle * innovation
+        state.bias[axis] += gain_bias * innovation
+        c[0, 0] = p00 - gain_angle * p00
+        c[0, 1] = c[1, 0] = p01 - gain_angle * p01
+        c[1, 1] = p11 - gain_bias * p01
+    state.roll_pitch[0] = km.wrap_angle(state.roll_pitch[0])
+
+
+@njit
+def step(state, scratch, p, t, gyro, accel):
+    """One sample; returns a kinematics status code (negative: refused, state unchanged)."""
+    status, dt = km.prepare_inputs(state, scratch, p, t, gyro, accel)
+    measured = km.flu_roll_pitch(scratch.a_now)
+    if status == km.FIRST_SAMPLE:
+        _start(state, p, measured)
+    if status != km.UPDATED:
+        return status
+    predicted = _predict(state, scratch, p, dt)
+    _correct(state, p, dt, predicted, measured)
+    return status
+
+
+@njit
+def read(state, p, out_roll_pitch, out_quaternion, out_bias, out_cov):
+    # FLU values into the outputs first; write_outputs then only applies the frame's signs in place
+    out_bias[0], out_bias[1], out_bias[2] = state.bias[0], state.bias[1], np.nan
+    out_cov[0, 0], out_cov[1, 1] = state.cov[0, 0, 0], state.cov[1, 0, 0]
+    out_cov[0, 1] = out_cov[1, 0] = 0.0
+    roll_pitch = state.roll_pitch
+    km.write_outputs(
+        roll_pitch[0], roll_pitch[1], out_bias, out_cov, p.frd, out_roll_pitch, out_quaternion, out_bias, out_cov
+    )
+
+
+@njit
+def update(state, scratch, p, t, gyro, accel):
+    """`step` on the records of one-element arrays (the per-sample path)."""
+    return step(state[0], scratch[0], p[0], t, gyro, accel)
+
+
+@njit
+def read_record(state, p, out_roll_pitch, out_quaternion, out_bias, out_cov):
+    read(state[0], p[0], out_roll_pitch, out_quaternion, out_bias, out_cov)
+
+
+@njit
+def run_batch(state, scratch, p, t, gyro, accel, out_roll_pitch, out_quaternion, out_bias, out_cov):
+    """`step` then `read` for every sample; returns (index, status) of the first refused one, or (-1, 0)."""
+    s, w, q = state[0], scratch[0], p[0]
+    for k in range(t.shape[0]):
+        status = step(s, w, q, t[k], gyro[k], accel[k])
+        if status < 0:
+            return k, status
+        read(s, q, out_roll_pitch[k], out_quaternion[k], out_bias[k], out_cov[k])
+    return -1, 0
+
+
+def _complementary_pair(params: AugmentedParams, axis: int) -> tuple[str, dict]:
+    gain = design.augmented_gain(
+        params.angle_process_noise[axis], params.bias_process_noise[axis], params.measurement_noise[axis]
+    )
+    return f"L = [{gain[0]:.3g}, {gain[1]:.3g}]", design.augmented_transfer_functions(gain)
+
+
+R_FACTORS = (0.1, 1.0, 10.0, 100.0)  # R relative to the configured R, Q fixed (seed 2.1.6)
+
+
+def _r_variants(params: AugmentedParams) -> list[tuple[str, dict]]:
+    r = params.measurement_noise
+    return [
+        (
+            f"R = {r[1] * factor:.2g}" + (" (configured)" if factor == 1.0 else ""),
+            {"measurement_noise": [r[0] * factor, r[1] * factor]},
+        )
+        for factor in R_FACTORS
+    ]
+
+
+def noise_parameters(stats: NoiseStatistics) -> dict[str, object]:
+    """As the scalar filter's: the bias random walk is not seen in a short window, its default stays."""
+    return scalar.noise_parameters(stats)
+
+
+SPEC = ModeSpec(
+    name="augmented",
+    params=AugmentedParams,
+    state_dtype=STATE,
+    scratch_dtype=SCRATCH,
+    params_dtype=PARAMS,
+    pack=pack,
+    set_state=set_state,
+    update=update,
+    read=read_record,
+    run_batch=run_batch,
+    noise_parameters=noise_parameters,
+    gyro_bias_variance=lambda state: np.array([state["cov"][0, 1, 1], state["cov"][1, 1, 1], np.nan]),
+    bias_axes="xy",
+    colour="tab:orange",
+    complementary_pair=ComplementaryPair("(18)", "14", _complementary_pair),
+    sweep=Sweep("R, with Q fixed", "18-19, 24-25", _r_variants),
+)

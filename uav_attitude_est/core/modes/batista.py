@@ -1,0 +1,324 @@
+"""Partial attitude and gyro-bias filter of Batista, Silvestre and Oliveira (2011), seed section 3.
+
+State x = [x1, x2]: x1 the gravity reaction (what the accelerometer reads at rest, m/s^2) in
+body axes, x2 the gyro bias (rad/s). With y = x1 measured, the system is linear time-varying,
+eqs. (26)-(27):
+    dx/dt = A(y, w_m) x,  A = [[-S(w_m), -S(y)], [0, 0]],   y = C x,  C = [I3, 0],
+and the filter is the Kalman-Bucy filter of eqs. (28)-(30), with the Riccati sign corrected:
+    dP/dt = A P + P A^T + Sigma - P C^T Theta^-1 C P,   L = P C^T Theta^-1,
+    Sigma = diag(gravity_process_noise I3, bias_process_noise I3), Theta = accel_noise I3.
+
+Sampled form (per sample, dt from the stamps; A held at the interval's mean gyro rate and mean
+accelerometer reading, kinematics.py):
+- prediction: F = exp(A dt) = [[R, -J S(y)], [0, I]] with R = exp(-S(w) dt) and
+  J = int_0^dt exp(-S(w) s) ds in closed form; x <- F x; P <- F P F^T + (F Sigma F^T + Sigma) dt / 2
+  (the trapezoidal rule for the process noise integral).
+- correction: measurement a_k with variance Theta / dt; Joseph form for the covariance, so it
+  stays symmetric positive definite.
+Roll and pitch are those of x1 (eq. 2); their covariance is the first-order image of P[0:3, 0:3].
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from uav_attitude_est.core import kinematics as km
+from uav_attitude_est.core.jit import njit
+from uav_attitude_est.core.modes.contract import ModeSpec, NoiseStatistics
+from uav_attitude_est.core.params import CommonParams, positive
+
+# Default tuning: crossover sqrt(Sigma_g/Theta) = 0.1 rad/s, the best of a coarse grid (factors of
+# 10) on the six BROAD trials (benchmarks/broad_accuracy.py, BENCHMARKS.md): moving vehicles need the
+# gyro to carry the attitude through seconds of linear acceleration. The large P(0) still converges
+# in seconds.
+
+
+@dataclass(frozen=True)
+class BatistaParams(CommonParams):
+    """Batista et al. 2011, seed eqs. (26)-(30): state = [gravity in body axes, gyro bias]."""
+
+    gravity_process_noise: float = positive(
+        "m^2/s^5", "Sigma[0:3,0:3] = this * I3: intensity of the model noise on the body-axes gravity vector", 1e-2
+    )
+    bias_process_noise: float = positive(
+        "rad^2/s^3", "Sigma[3:6,3:6] = this * I3: intensity of the gyro bias random walk", 1e-8
+    )
+    accel_noise: float = positive(
+        "m^2/s^3", "Theta = this * I3: intensity of the accelerometer noise, linear accelerations included", 1.0
+    )
+    initial_gravity_variance: float = positive(
+        "m^2/s^4", "P(0)[0:3,0:3]: variance of the first accelerometer sample", 1.0
+    )
+    initial_bias_variance: float = positive("rad^2/s^2", "P(0)[3:6,3:6]: variance of the initial gyro bias", 1e-4)
+
+
+STATE = km.record_dtype(
+    km.INPUT_STATE_FIELDS,
+    [
+        ("gravity", np.float64, 3),  # x1, m/s^2: body-axes gravity reaction (FLU)
+        ("bias", np.float64, 3),  # x2, rad/s: gyro bias (FLU)
+        ("cov", np.float64, (6, 6)),  # P of (x1, x2)
+    ],
+)
+# Scratch matrices of a step: nothing is allocated per sample, no buffer holds two things.
+SCRATCH = km.record_dtype(
+    km.INPUT_SCRATCH_FIELDS,
+    [
+        ("transition", np.float64, (6, 6)),  # F = exp(A dt)
+        ("integral", np.float64, (3, 3)),  # J = int_0^dt exp(-S(w) s) ds
+        ("skew_y", np.float64, (3, 3)),  # S(y), y the interval's mean accelerometer reading
+        ("gravity_predicted", np.float64, 3),  # x1 <- F x
+        ("product", np.float64, (6, 6)),  # F P, then (I - K C) P-
+        ("predicted", np.float64, (6, 6)),  # P-
+        ("innovation_cov", np.float64, (3, 3)),  # C P- C^T + Theta / dt
+        ("inverse", np.float64, (3, 3)),  # its inverse
+        ("gain", np.float64, (6, 3)),  # K = P- C^T (C P- C^T + Theta / dt)^-1
+        ("i_minus_kc", np.float64, (6, 6)),  # I - K C
+    ],
+)
+PARAMS = km.record_dtype(
+    km.COMMON_PARAMS_FIELDS,
+    [
+        ("gravity_process_noise", np.float64),
+        ("bias_process_noise", np.float64),
+        ("accel_noise", np.float64),
+        ("initial_gravity_variance", np.float64),
+        ("initial_bias_variance", np.float64),
+    ],
+)
+
+
+def pack(params: BatistaParams) -> np.ndarray:
+    return km.pack(params, PARAMS)
+
+
+def set_state(state, roll: float, pitch: float, gyro_bias: np.ndarray, accel_norm: float) -> None:
+    """Overwrite the estimate with a given FLU attitude (x1 keeps the measured magnitude) and bias."""
+    gravity = np.empty(3)
+    km.flu_up_direction(roll, pitch, gravity)
+    state["gravity"] = gravity * accel_norm
+    state["bias"] = gyro_bias
+
+
+@njit
+def _matmul_into(a, b, out):
+    """out = a @ b for the small matrices here (loops beat a BLAS call at this size); out must not alias a, b."""
+    for i in range(a.shape[0]):
+        for j in range(b.shape[1]):
+            total = 0.0
+            for k in range(a.shape[1]):
+                total += a[i, k] * b[k, j]
+            out[i, j] = total
+
+
+@njit
+def _matmul_transposed_into(a, b, out):
+    """out = a @ b.T; out must not alias a or b."""
+    for i in range(a.shape[0]):
+        for j in range(b.shape[0]):
+            total = 0.0
+            for k in range(a.shape[1]):
+                total += a[i, k] * b[j, k]
+            out[i, j] = total
+
+
+@njit
+def _inverse_3x3_into(m, inv):
+    """Inverse of a 3x3 matrix by its adjugate (the innovation covariance, well conditioned)."""
+    inv[0, 0] = m[1, 1] * m[2, 2] - m[1, 2] * m[2, 1]
+    inv[0, 1] = m[0, 2] * m[2, 1] - m[0, 1] * m[2, 2]
+    inv[0, 2] = m[0, 1] * m[1, 2] - m[0, 2] * m[1, 1]
+    inv[1, 0] = m[1, 2] * m[2, 0] - m[1, 0] * m[2, 2]
+    inv[1, 1] = m[0, 0] * m[2, 2] - m[0, 2] * m[2, 0]
+    inv[1, 2] = m[0, 2] * m[1, 0] - m[0, 0] * m[1, 2]
+    inv[2, 0] = m[1, 0] * m[2, 1] - m[1, 1] * m[2, 0]
+    inv[2, 1] = m[0, 1] * m[2, 0] - m[0, 0] * m[2, 1]
+    inv[2, 2] = m[0, 0] * m[1, 1] - m[0, 1] * m[1, 0]
+    det = m[0, 0] * inv[0, 0] + m[0, 1] * inv[1, 0] + m[0, 2] * inv[2, 0]
+    for i in range(3):
+        for j in range(3):
+            inv[i, j] /= det
+
+
+@njit
+def _start(state, scratch, p):
+    """The first sample: x1 the accelerometer reading, x2 the `gyro_bias` parameter, covariance P(0)."""
+    state.gravity[:] = scratch.a_now
+    state.bias[:] = p.gyro_bias
+    state.cov[:, :] = 0.0
+    for i in range(3):
+        state.cov[i, i], state.cov[3 + i, 3 + i] = p.initial_gravity_variance, p.initial_bias_variance
+
+
+@njit
+def _transition(scratch, dt):
+    """F = exp(A dt) = [[R, -J S(y)], [0, I]]: eq. (26) with A held over the interval."""
+    transition, integral, skew_y = scratch.transition, scratch.integral, scratch.skew_y
+    transition[:, :] = 0.0
+    for i in range(3, 6):
+        transition[i, i] = 1.0
+    km.rotation_and_integral(scratch.w_mean, dt, transition[0:3, 0:3], integral)
+    y = scratch.a_mean
+    skew_y[0, 0], skew_y[0, 1], skew_y[0, 2] = 0.0, -y[2], y[1]
+    skew_y[1, 0], skew_y[1, 1], skew_y[1, 2] = y[2], 0.0, -y[0]
+    skew_y[2, 0], skew_y[2, 1], skew_y[2, 2] = -y[1], y[0], 0.0
+    _matmul_into(integral, skew_y, transition[0:3, 3:6])
+    for i in range(3):
+        for j in range(3, 6):
+            transition[i, j] = -transition[i, j]
+
+
+@njit
+def _predict(state, scratch, p, dt):
+    """x <- F x; P- = F P F^T + (F Sigma F^T + Sigma) dt / 2, Sigma = diag(sigma_g I3, sigma_b I3)."""
+    transition, gravity, bias = scratch.transition, state.gravity, state.bias
+    predicted_gravity = scratch.gravity_predicted
+    for i in range(3):  # the bias rows of F are the identity
+        total = 0.0
+        for j in range(3):
+            total += transition[i, j] * gravity[j]
+        for j in range(3):
+            total += transition[i, 3 + j] * bias[j]
+        predicted_gravity[i] = total
+    gravity[:] = predicted_gravity
+    product, predicted = scratch.product, scratch.predicted
+    _matmul_into(transition, state.cov, product)
+    _matmul_transposed_into(product, transition, predicted)
+    sigma_g, sigma_b = p.gravity_process_noise, p.bias_process_noise
+    for i in range(6):
+        for j in range(6):
+            total = 0.0
+            for k in range(6):
+                total += transition[i, k] * (sigma_g if k < 3 else sigma_b) * transition[j, k]
+            if i == j:
+                total += sigma_g if i < 3 else sigma_b
+            predicted[i, j] += 0.5 * dt * total
+
+
+@njit
+def _correct(state, scratch, p, dt):
+    """y = a_k, C = [I3, 0], measurement variance Theta / dt; Joseph form, then exactly symmetric:
+    P = (I - K C) P- (I - K C)^T + (Theta / dt) K K^T."""
+    predicted, gain, innovation_cov = scratch.predicted, scratch.gain, scratch.innovation_cov
+    measurement_variance = p.accel_noise / dt
+    for i in range(3):
+        for j in range(3):
+            innovation_cov[i, j] = predicted[i, j] + (measurement_variance if i == j else 0.0)
+    _inverse_3x3_into(innovation_cov, scratch.inverse)
+    _matmul_into(predicted[:, 0:3], scratch.inverse, gain)
+    a_now, gravity, bias = scratch.a_now, state.gravity, state.bias
+    r0, r1, r2 = a_now[0] - gravity[0], a_now[1] - gravity[1], a_now[2] - gravity[2]
+    for i in range(3):
+        gravity[i] += gain[i, 0] * r0 + gain[i, 1] * r1 + gain[i, 2] * r2
+    for i in range(3):
+        bias[i] += gain[3 + i, 0] * r0 + gain[3 + i, 1] * r1 + gain[3 + i, 2] * r2
+    i_minus_kc, product, cov = scratch.i_minus_kc, scratch.product, state.cov
+    i_minus_kc[:, :] = 0.0
+    for i in range(6):
+        i_minus_kc[i, i] = 1.0
+        for j in range(3):
+            i_minus_kc[i, j] -= gain[i, j]
+    _matmul_into(i_minus_kc, predicted, product)
+    _matmul_transposed_into(product, i_minus_kc, cov)
+    for i in range(6):
+        for j in range(i, 6):
+            value = 0.5 * (cov[i, j] + cov[j, i])
+            value += measurement_variance * (
+                gain[i, 0] * gain[j, 0] + gain[i, 1] * gain[j, 1] + gain[i, 2] * gain[j, 2]
+            )
+            cov[i, j] = cov[j, i] = value
+
+
+@njit
+def step(state, scratch, p, t, gyro, accel):
+    """One sample; returns a kinematics status code (negative: refused, state unchanged)."""
+    status, dt = km.prepare_inputs(state, scratch, p, t, gyro, accel)
+    if status == km.FIRST_SAMPLE:
+        _start(state, scratch, p)
+    if status != km.UPDATED:
+        return status
+    _transition(scratch, dt)
+    _predict(state, scratch, p, dt)
+    _correct(state, scratch, p, dt)
+    return status
+
+
+@njit
+def read(state, p, out_roll_pitch, out_quaternion, out_bias, out_cov):
+    cov = state.cov
+    gx, gy, gz = state.gravity[0], state.gravity[1], state.gravity[2]
+    roll, pitch = km.flu_roll_pitch(state.gravity)
+    # Jacobian of (roll, pitch) = (atan2(gy, gz), atan2(-gx, h)), h = |(gy, gz)|, with respect to x1
+    h2 = gy * gy + gz * gz
+    h = math.sqrt(h2)
+    n2 = gx * gx + h2
+    if h2 > 0.0:
+        j_roll = (0.0, gz / h2, -gy / h2)
+        j_pitch = (-h / n2, gx * gy / (h * n2), gx * gz / (h * n2))
+    else:
+        j_roll = j_pitch = (0.0, 0.0, 0.0)
+    t00 = t01 = t10 = t11 = 0.0
+    for i in range(3):
+        for k in range(3):
+            c = cov[i, k]
+            t00 += j_roll[i] * c * j_roll[k]
+            t01 += j_roll[i] * c * j_pitch[k]
+            t10 += j_pitch[i] * c * j_roll[k]
+            t11 += j_pitch[i] * c * j_pitch[k]
+    # into out_cov, exactly symmetric; write_outputs then only applies the frame's signs in place
+    out_cov[0, 0], out_cov[1, 1] = t00, t11
+    out_cov[0, 1] = out_cov[1, 0] = 0.5 * (t01 + t10)
+    km.write_outputs(roll, pitch, state.bias, out_cov, p.frd, out_roll_pitch, out_quaternion, out_bias, out_cov)
+
+
+@njit
+def update(state, scratch, p, t, gyro, accel):
+    """`step` on the records of one-element arrays (the per-sample path)."""
+    return step(state[0], scratch[0], p[0], t, gyro, accel)
+
+
+@njit
+def read_record(state, p, out_roll_pitch, out_quaternion, out_bias, out_cov):
+    read(state[0], p[0], out_roll_pitch, out_quaternion, out_bias, out_cov)
+
+
+@njit
+def run_batch(state, scratch, p, t, gyro, accel, out_roll_pitch, out_quaternion, out_bias, out_cov):
+    """`step` then `read` for every sample; returns (index, status) of the first refused one, or (-1, 0)."""
+    s, w, q = state[0], scratch[0], p[0]
+    for k in range(t.shape[0]):
+        status = step(s, w, q, t[k], gyro[k], accel[k])
+        if status < 0:
+            return k, status
+        read(s, q, out_roll_pitch[k], out_quaternion[k], out_bias[k], out_cov[k])
+    return -1, 0
+
+
+def noise_parameters(stats: NoiseStatistics) -> dict[str, object]:
+    """The gyro's angle random walk, scaled by g^2, drives the body-axes gravity vector (eq. 26:
+    d/dt x1 = -w x x1); the accelerometer's variance is Theta."""
+    return {
+        "gravity_process_noise": float(stats.gravity**2 * np.mean(stats.gyro_variance) * stats.period),
+        "accel_noise": float(np.mean(stats.accel_variance) * stats.period),
+    }
+
+
+SPEC = ModeSpec(
+    name="batista",
+    params=BatistaParams,
+    state_dtype=STATE,
+    scratch_dtype=SCRATCH,
+    params_dtype=PARAMS,
+    pack=pack,
+    set_state=set_state,
+    update=update,
+    read=read_record,
+    run_batch=run_batch,
+    noise_parameters=noise_parameters,
+    gyro_bias_variance=lambda state: np.diag(state["cov"])[3:].copy(),
+    bias_axes="xyz",
+    colour="tab:green",
+)

@@ -1,0 +1,216 @@
+"""Per-axis Kalman filter for roll and pitch: seed section 2.1.1, eqs. (6)-(10).
+
+Model per axis (roll about x, pitch about y): d(angle)/dt = w_m + w, y = angle_m + n, with
+intensities Q (gyro, rad^2/s) and R (inclinometer, rad^2*s). The continuous-time Kalman filter
+has the gain L = sqrt(Q / R) (eq. 4-5 with A = 0, C = 1) and is the complementary pair
+(9)-(10): `L/(s + L)` on the inclinometer, `1/(s + L)` on the gyro rate.
+
+Sampled form (per sample, dt from the stamps):
+- prediction: the body-axes 'up' direction of the current roll and pitch is turned by the mean
+  gyro rate over the interval (kinematics.py). Near hover this is the seed's `angle += w_m dt`;
+  away from it, it is the exact roll/pitch kinematics, so large tilts and yaw rates do not leak
+  into roll and pitch. Variance: `P += Q dt` (exact for A = 0).
+- correction: `K = P / (P + R / dt)`, `angle += K (angle_m - angle)` with the roll innovation
+  wrapped to [-pi, pi). For small `L dt`, K = 1 - exp(-L dt) + O((L dt)^3): the exact sampled
+  continuous filter, whatever the rate. The steady-state gain is the CARE gain (design.py).
+Gyro bias is not estimated: the `gyro_bias` parameter (a calibration) is subtracted.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from uav_attitude_est.core import design
+from uav_attitude_est.core import kinematics as km
+from uav_attitude_est.core.jit import njit
+from uav_attitude_est.core.modes.contract import ComplementaryPair, ModeSpec, NoiseStatistics, Sweep
+from uav_attitude_est.core.params import CommonParams, positive
+
+# Default tuning: a gyro-to-inclinometer crossover of sqrt(Q/R) = 0.32 rad/s (time constant about
+# 3 s, as VQF's default accelerometer time constant).
+
+
+@dataclass(frozen=True)
+class ScalarParams(CommonParams):
+    """Per-axis Kalman filter, seed eqs. (6)-(10): state = angle, input = gyro rate."""
+
+    angle_process_noise: tuple[float, float] = positive(
+        "rad^2/s",
+        "Q (Q[0,0] in augmented): intensity of the gyro angle random walk, [roll, pitch]",
+        (1e-4, 1e-4),
+        length=2,
+    )
+    measurement_noise: tuple[float, float] = positive(
+        "rad^2*s", "R: intensity of the inclinometer angle noise, [roll, pitch]", (1e-3, 1e-3), length=2
+    )
+    initial_angle_variance: float = positive("rad^2", "P(0)[0,0]: variance of the first inclinometer angle", 0.1)
+
+
+STATE = km.record_dtype(
+    km.INPUT_STATE_FIELDS,
+    [
+        ("roll_pitch", np.float64, 2),  # rad, FLU
+        ("cov", np.float64, (2, 2)),  # rad^2, diagonal: the two axes are independent filters
+    ],
+)
+SCRATCH = km.record_dtype(
+    km.INPUT_SCRATCH_FIELDS,
+    [
+        ("rate", np.float64, 3),  # rad/s, bias-corrected mean rate (FLU)
+        ("up", np.float64, 3),  # predicted body-axes 'up' direction
+    ],
+)
+PARAMS = km.record_dtype(
+    km.COMMON_PARAMS_FIELDS,
+    [
+        ("angle_process_noise", np.float64, 2),
+        ("measurement_noise", np.float64, 2),
+        ("initial_angle_variance", np.float64),
+    ],
+)
+
+
+def pack(params: ScalarParams) -> np.ndarray:
+    return km.pack(params, PARAMS)
+
+
+def set_state(state, roll: float, pitch: float, gyro_bias: np.ndarray, accel_norm: float) -> None:
+    """Overwrite the estimate with a given FLU attitude (the gyro bias stays the fixed parameter)."""
+    state["roll_pitch"] = roll, pitch
+
+
+@njit
+def _start(state, p, measured):
+    """The first sample: the inclinometer's angles, variance P(0)."""
+    state.roll_pitch[0], state.roll_pitch[1] = measured
+    state.cov[:, :] = 0.0
+    state.cov[0, 0] = state.cov[1, 1] = p.initial_angle_variance
+
+
+@njit
+def _predict(state, scratch, p, dt):
+    """Turn the 'up' direction by the bias-corrected mean rate; P += Q dt. Returns the predicted angles."""
+    rate, up = scratch.rate, scratch.up
+    for i in range(3):
+        rate[i] = scratch.w_mean[i] - p.gyro_bias[i]
+    km.flu_up_direction(state.roll_pitch[0], state.roll_pitch[1], up)
+    km.rotate_gravity(rate, dt, up, up)
+    for axis in range(2):
+        state.cov[axis, axis] = state.cov[axis, axis] + p.angle_process_noise[axis] * dt
+    return km.flu_roll_pitch(up)
+
+
+@njit
+def _correct(state, p, dt, predicted, measured):
+    """K = P / (P + R / dt); angle = predicted + K (measured - predicted), roll innovation wrapped."""
+    for axis in range(2):
+        variance = state.cov[axis, axis]
+        gain = variance / (variance + p.measurement_noise[axis] / dt)
+        state.roll_pitch[axis] = predicted[axis] + gain * km.wrap_angle(measured[axis] - predicted[axis])
+        state.cov[axis, axis] = (1.0 - gain) * variance
+    state.roll_pitch[0] = km.wrap_angle(state.roll_pitch[0])
+
+
+@njit
+def step(state, scratch, p, t, gyro, accel):
+    """One sample; returns a kinematics status code (negative: refused, state unchanged)."""
+    status, dt = km.prepare_inputs(state, scratch, p, t, gyro, accel)
+    measured = km.flu_roll_pitch(scratch.a_now)
+    if status == km.FIRST_SAMPLE:
+        _start(state, p, measured)
+    if status != km.UPDATED:
+        return status
+    predicted = _predict(state, scratch, p, dt)
+    _correct(state, p, dt, predicted, measured)
+    return status
+
+
+@njit
+def read(state, p, out_roll_pitch, out_quaternion, out_bias, out_cov):
+    roll_pitch = state.roll_pitch
+    km.write_outputs(
+        roll_pitch[0],
+        roll_pitch[1],
+        km.NOT_ESTIMATED,
+        state.cov,
+        p.frd,
+        out_roll_pitch,
+        out_quaternion,
+        out_bias,
+        out_cov,
+    )
+
+
+@njit
+def update(state, scratch, p, t, gyro, accel):
+    """`step` on the records of one-element arrays (the per-sample path)."""
+    return step(state[0], scratch[0], p[0], t, gyro, accel)
+
+
+@njit
+def read_record(state, p, out_roll_pitch, out_quaternion, out_bias, out_cov):
+    read(state[0], p[0], out_roll_pitch, out_quaternion, out_bias, out_cov)
+
+
+@njit
+def run_batch(state, scratch, p, t, gyro, accel, out_roll_pitch, out_quaternion, out_bias, out_cov):
+    """`step` then `read` for every sample; returns (index, status) of the first refused one, or (-1, 0)."""
+    s, w, q = state[0], scratch[0], p[0]
+    for k in range(t.shape[0]):
+        status = step(s, w, q, t[k], gyro[k], accel[k])
+        if status < 0:
+            return k, status
+        read(s, q, out_roll_pitch[k], out_quaternion[k], out_bias[k], out_cov[k])
+    return -1, 0
+
+
+def noise_parameters(stats: NoiseStatistics) -> dict[str, object]:
+    """Roll turns about x, pitch about y (FLU and FRD alike): the gyro axes that drive them."""
+    return {
+        "angle_process_noise": [
+            float(stats.gyro_variance[0] * stats.period),
+            float(stats.gyro_variance[1] * stats.period),
+        ],
+        "measurement_noise": [
+            float(stats.inclinometer_variance[0] * stats.period),
+            float(stats.inclinometer_variance[1] * stats.period),
+        ],
+    }
+
+
+def _complementary_pair(params: ScalarParams, axis: int) -> tuple[str, dict]:
+    gain = design.scalar_gain(params.angle_process_noise[axis], params.measurement_noise[axis])
+    return f"L = {gain:.3g}", design.scalar_transfer_functions(gain)
+
+
+RATIOS = (0.1, 1.0, 10.0, 100.0, 1000.0)  # R/Q, s^2 (the seed's "R/Q" ratios)
+
+
+def _ratio_variants(params: ScalarParams) -> list[tuple[str, dict]]:
+    q = params.angle_process_noise
+    return [
+        (f"R/Q = {ratio:g} s$^2$ (L = {1 / np.sqrt(ratio):.3g})", {"measurement_noise": [q[0] * ratio, q[1] * ratio]})
+        for ratio in RATIOS
+    ]
+
+
+SPEC = ModeSpec(
+    name="scalar",
+    params=ScalarParams,
+    state_dtype=STATE,
+    scratch_dtype=SCRATCH,
+    params_dtype=PARAMS,
+    pack=pack,
+    set_state=set_state,
+    update=update,
+    read=read_record,
+    run_batch=run_batch,
+    noise_parameters=noise_parameters,
+    gyro_bias_variance=lambda state: np.full(3, np.nan),  # a fixed calibration, not estimated
+    bias_axes="",
+    colour="tab:blue",
+    complementary_pair=ComplementaryPair("(15)", "13", _complementary_pair),
+    sweep=Sweep("R/Q ratios", "15-17, 22-23", _ratio_variants),
+)
