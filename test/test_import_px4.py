@@ -161,3 +161,12 @@ def test_evaluate_against_truth_or_labelled_autopilot(tmp_path, capsys, with_tru
         assert set(rows) == {"run:augmented", "run:inclinometer"}
     # the accelerometer alone is exact here (a still body at each attitude)
     assert rows["run:inclinometer"]["inclination_max"] < 1e-3
+
+
+def test_report_draws_against_the_autopilot_without_truth(tmp_path, capsys):
+    log = tmp_path / "flight.ulg"
+    _write_log(log, with_truth=False)
+    bag = _import(tmp_path, log)
+    assert main(["report", str(bag), "--out", str(tmp_path / "report")]) == 0
+    assert f"reference {PX4_ATTITUDE_TOPIC}: PX4's estimate (a reference, not truth)" in capsys.readouterr().out
+    assert (tmp_path / "report" / "inclination_error.png").exists()  # drawn only when there is a reference

@@ -34,7 +34,10 @@ def configure(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--force", action="store_true", help="replace the report folder if it exists")
     parser.add_argument("--imu-topic", default=IMU_TOPIC, help=f"default {IMU_TOPIC}")
-    parser.add_argument("--reference-topic", default=REFERENCE_TOPIC, help=f"default {REFERENCE_TOPIC} (if present)")
+    parser.add_argument(
+        "--reference-topic",
+        help=f"default {REFERENCE_TOPIC} (if present), else the autopilot's estimate of an imported PX4 log",
+    )
     add_param_argument(parser)
     parser.add_argument(
         "--stats-window",
@@ -60,8 +63,13 @@ def run(args: argparse.Namespace) -> int:
         imu = read_imu(args.bag, args.imu_topic)
         types = topic_types(args.bag)
         reference = None
-        if types.get(args.reference_topic) == QUATERNION_STAMPED:
-            reference = read_quaternions(args.bag, args.reference_topic)
+        reference_topic = args.reference_topic or (
+            REFERENCE_TOPIC if REFERENCE_TOPIC in types else info.get("autopilot_topic") or REFERENCE_TOPIC
+        )
+        if types.get(reference_topic) == QUATERNION_STAMPED:
+            reference = read_quaternions(args.bag, reference_topic)
+            if reference_topic == info.get("autopilot_topic"):
+                print(f"report: reference {reference_topic}: PX4's estimate (a reference, not truth)")
         true_bias = read_vectors(args.bag, GYRO_BIAS_TOPIC) if types.get(GYRO_BIAS_TOPIC) == VECTOR3_STAMPED else None
         params = dict(parse_param(p) for p in args.param)
     except (BagError, OutputError, ValueError) as exc:
