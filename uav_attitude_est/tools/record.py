@@ -14,8 +14,10 @@ this package (with a warning saying how much); the next `record` names it and le
 from __future__ import annotations
 
 import argparse
+import queue
 import signal
 import sys
+import threading
 import time
 from collections.abc import Callable
 
@@ -48,10 +50,46 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--force", action="store_true", help="replace the bag if it exists")
 
 
+class QueuedWriter:
+    """The bag writer behind a queue, written by a thread of its own (as `ros2 bag record` does): the
+    subscription callbacks only enqueue, so a chunk being compressed (zstd, ~20 ms a MiB) never holds them
+    up long enough for a fast publisher's history (keep last 10) to overwrite what was not yet taken."""
+
+    def __init__(self, writer: BagWriter) -> None:
+        self.writer = writer
+        self._queue: queue.SimpleQueue[tuple[Callable[..., None], tuple] | None] = queue.SimpleQueue()
+        self._error: BaseException | None = None
+        self._thread = threading.Thread(target=self._run, name="bag writer", daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        while (item := self._queue.get()) is not None:
+            if self._error is None:
+                try:
+                    item[0](*item[1])
+                except BaseException as exc:  # noqa: BLE001 - raised in the main thread by close()
+                    self._error = exc
+
+    def add_topic(self, *args: object) -> None:
+        self._queue.put((self.writer.add_topic, args))
+
+    def write_raw(self, *args: object) -> None:
+        self._queue.put((self.writer.write_raw, args))
+
+    def close(self) -> None:
+        """Write what is queued, stop the thread; the first write error, if any, is raised here."""
+        self._queue.put(None)
+        self._thread.join()
+        if self._error is not None:
+            raise self._error
+
+
 class Recorder(Node):
     """Subscribes (raw) to each wanted topic once its type is known; writes every message it receives."""
 
-    def __init__(self, writer: BagWriter, topics: list[str], reliability: str, depth: int, use_sim_time: bool) -> None:
+    def __init__(
+        self, writer: QueuedWriter, topics: list[str], reliability: str, depth: int, use_sim_time: bool
+    ) -> None:
         super().__init__(NODE_NAME, parameter_overrides=[Parameter("use_sim_time", value=use_sim_time)])
         self.writer = writer
         self.reliability = reliability
@@ -103,8 +141,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"record: {exc}", file=sys.stderr)
         return 2
     rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
+    queued = QueuedWriter(writer)
     try:
-        recorder = Recorder(writer, args.topics, args.reliability, args.depth, args.use_sim_time)
+        recorder = Recorder(queued, args.topics, args.reliability, args.depth, args.use_sim_time)
         deadline = None if args.duration is None else time.monotonic() + args.duration
         executor = SingleThreadedExecutor()
         executor.add_node(recorder)
@@ -116,8 +155,11 @@ def run(args: argparse.Namespace) -> int:
         print(f"record: {exc}", file=sys.stderr)
         return 2
     finally:
-        writer.close()
-        rclpy.try_shutdown()
+        try:
+            queued.close()
+        finally:
+            writer.close()
+            rclpy.try_shutdown()
     summary = ", ".join(f"{t}: {n}" for t, n in recorder.counts.items()) or "no topic appeared"
     print(f"record: wrote {args.out_bag} ({summary})", flush=True)
     if recorder.pending:
