@@ -12,7 +12,8 @@ nodes it measures) and takes latency = time received - stamp (feeder to receiver
   rate (the machine's load is shared alike); a node keeps up when every message arrives and the
   median latency of the messages sent in the last 0.5 s is under 20 ms (a backlog growing at a
   rate 5% too high reaches 150 ms in 3 s). A node that fails a rate twice in a row is not tried higher.
-- Latency at 1 kHz: p50 and p99 over `--latency-seconds` of 1 kHz input, every node in turn.
+- Latency at 1 kHz: p50 and p99 over `--latency-seconds` of 1 kHz input per node, fed in rounds of
+  2 s, every node in turn in each round (a moment of load on the machine falls on all alike).
 """
 
 from __future__ import annotations
@@ -142,9 +143,45 @@ def latencies_ms(records: list[tuple[int, bytes]]) -> tuple[np.ndarray, np.ndarr
     return sent * 1e-9, (recv - sent) * 1e-6
 
 
+LATENCY_ROUND = 2.0  # s
+
+
 def trial(receiver: Receiver, name: str, rate: float, seconds: float) -> dict:
     """Feed `name` at `rate` for `seconds`; what arrived and how late."""
     receiver.settle(name)
+    count, records, feeder = feed(receiver, name, rate, seconds)
+    result = {"rate": rate, "sent": count, "received": len(records), "feeder": feeder}
+    if not records:
+        return result | {"keeps_up": False, "tail_ms": np.inf}
+    sent, latency = latencies_ms(records)
+    result["tail_ms"] = float(np.median(latency[sent >= sent.max() - TAIL_SECONDS]))
+    result["keeps_up"] = len(records) == count and result["tail_ms"] < BACKLOG_LIMIT_MS
+    return result
+
+
+def latency_rounds(receiver: Receiver, names: list[str], seconds: float) -> dict[str, dict]:
+    """p50, p99 latency (ms) of each node at 1 kHz, fed in interleaved rounds of LATENCY_ROUND s."""
+    latencies: dict[str, list[np.ndarray]] = {name: [] for name in names}
+    counts = dict.fromkeys(names, 0)
+    received = dict.fromkeys(names, 0)
+    for _ in range(max(1, round(seconds / LATENCY_ROUND))):
+        for name in names:
+            receiver.settle(name)
+            count, records, _ = feed(receiver, name, 1000.0, LATENCY_ROUND)
+            counts[name] += count
+            received[name] += len(records)
+            if records:
+                latencies[name].append(latencies_ms(records)[1])
+    out = {}
+    for name in names:
+        pooled = np.concatenate(latencies[name]) if latencies[name] else np.array([np.nan])
+        out[name] = {"sent": counts[name], "received": received[name]}
+        out[name] |= {"p50": float(np.percentile(pooled, 50)), "p99": float(np.percentile(pooled, 99))}
+    return out
+
+
+def feed(receiver: Receiver, name: str, rate: float, seconds: float) -> tuple[int, list, str]:
+    """Run a feeder into `name`; (messages sent, (received, stamp) records, the feeder's report)."""
     count = int(rate * seconds)
     feeder = Proc(
         [sys.executable, str(HERE / "node_peers.py"), "feeder", f"/{name}/imu/data_raw", str(rate), str(count)]
@@ -154,16 +191,7 @@ def trial(receiver: Receiver, name: str, rate: float, seconds: float) -> dict:
     deadline = time.monotonic() + 5.0
     while len(receiver.received[name]) < count and time.monotonic() < deadline:
         receiver.spin(0.05)
-    records = list(receiver.received[name])
-    result = {"rate": rate, "sent": count, "received": len(records), "feeder": " ".join(feeder.lines)}
-    if not records:
-        return result | {"keeps_up": False, "tail_ms": np.inf, "p50": np.nan, "p99": np.nan}
-    sent, latency = latencies_ms(records)
-    tail = latency[sent >= sent.max() - TAIL_SECONDS]
-    result |= {"tail_ms": float(np.median(tail)), "p50": float(np.percentile(latency, 50))}
-    result["p99"] = float(np.percentile(latency, 99))
-    result["keeps_up"] = len(records) == count and result["tail_ms"] < BACKLOG_LIMIT_MS
-    return result
+    return count, list(receiver.received[name]), " ".join(feeder.lines)
 
 
 def main() -> None:
@@ -188,10 +216,8 @@ def main() -> None:
         receiver = Receiver(list(commands))
         receiver.wait_matched()
 
-        latency = {}
-        for name in commands:
-            latency[name] = trial(receiver, name, 1000.0, args.latency_seconds)
-            r = latency[name]
+        latency = latency_rounds(receiver, list(commands), args.latency_seconds)
+        for name, r in latency.items():
             print(
                 f"1 kHz {name:14s} received {r['received']}/{r['sent']}  p50 {r['p50']:.2f} ms  p99 {r['p99']:.2f} ms"
             )

@@ -148,10 +148,8 @@ class KfEstimator(Node):
         if self.handler.restarts != restarts:
             self.get_logger().warning(self.handler.last_restart)
         if self.handler.refused != refused:
-            self.get_logger().warning(
-                f"{self.handler.refused} IMU sample(s) refused so far; last: {self.handler.last_error}",
-                throttle_duration_sec=5.0,
-            )
+            for warning in self.handler.warnings(time.monotonic()):
+                self.get_logger().warning(warning)
         if outputs is None:
             return
         for publisher, message in zip(self._outputs, outputs, strict=True):

@@ -8,6 +8,7 @@ messages and parameters.
 
 from __future__ import annotations
 
+import math
 from collections import Counter
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -39,6 +40,9 @@ OUTPUT_TOPICS: dict[str, type] = {
     topics.IMU_OUTPUT: Imu,
     topics.ROLL_PITCH: Vector3Stamped,
 }
+
+ESTIMATE_NOT_FINITE = "the estimate was not finite (filter restarted)"
+WARNING_PERIOD = 5.0  # s between two warnings of one cause of refused samples
 
 DEFAULT_YAW_VARIANCE = 1.0e6  # rad^2: yaw is not observed (no magnetometer); "unknown" to consumers
 
@@ -114,9 +118,13 @@ class KfHandler:
 
     def __init__(self, config: KfConfig) -> None:
         self.filter: AttitudeFilter = make_filter(config.mode, config.params[config.mode])
-        self.refused = 0  # samples the filter refused (non-finite, stamp not increasing)
-        self.refused_by_cause: Counter[str] = Counter()  # the core's reason -> samples (/diagnostics)
+        self.refused = 0  # samples not published: refused by the filter, or giving a non-finite estimate
+        # cause (the core's reason, or ESTIMATE_NOT_FINITE) -> samples; read by /diagnostics
+        self.refused_by_cause: Counter[str] = Counter()
         self.last_error = ""
+        self._last_error_by_cause: dict[str, str] = {}
+        self._warned_at: dict[str, float] = {}  # cause -> time of its last warning (`warnings`)
+        self._unwarned: set[str] = set()  # causes with samples refused since their last warning
         self.restarts = 0  # filter restarts on a stamp jumping back by more than time_jump_reset
         self.last_restart = ""
         self._set_config(config)
@@ -159,6 +167,14 @@ class KfHandler:
         f = self.filter
         x, y, z, w = f.quaternion.tolist()
         (p00, p01), (p10, p11) = f.tilt_covariance.tolist()
+        if not all(map(math.isfinite, (x, y, z, w, p00, p01, p10, p11))):
+            # finite but absurd input (a gyro of 1e300 rad/s) can overflow the state: never publish
+            # it, start again from the next sample
+            self.filter.reset()
+            self._refuse(
+                ESTIMATE_NOT_FINITE, f"IMU sample at t = {stamp_to_seconds(sec, nanosec)!r} s: {ESTIMATE_NOT_FINITE}"
+            )
+            return None
         orientation = (x, y, z, w, p00, p01, 0.0, p10, p11, 0.0, 0.0, 0.0, self.config.yaw_variance)
         header = cdr.header_bytes(data[4:end])
         return (
@@ -178,8 +194,24 @@ class KfHandler:
         try:
             self.filter.update(t, gyro, accel)
         except ValueError as exc:
-            self.refused += 1
-            self.last_error = str(exc)
-            self.refused_by_cause[self.last_error.rpartition("refused: ")[2]] += 1
+            self._refuse(str(exc).rpartition("refused: ")[2], str(exc))
             return False
         return self.filter.initialized
+
+    def _refuse(self, cause: str, error: str) -> None:
+        self.refused += 1
+        self.refused_by_cause[cause] += 1
+        self.last_error = self._last_error_by_cause[cause] = error
+        self._unwarned.add(cause)
+
+    def warnings(self, now: float) -> list[str]:
+        """A warning per cause of samples refused since its last warning, at most one per cause every
+        WARNING_PERIOD (`now`: a monotonic clock, s); a burst of one fault does not hide another."""
+        due = []
+        for cause in sorted(self._unwarned):
+            if now - self._warned_at.get(cause, -math.inf) >= WARNING_PERIOD:
+                self._warned_at[cause] = now
+                self._unwarned.discard(cause)
+                count = self.refused_by_cause[cause]
+                due.append(f"{count} IMU sample(s) refused so far: {cause}; last: {self._last_error_by_cause[cause]}")
+        return due

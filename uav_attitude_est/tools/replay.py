@@ -78,6 +78,8 @@ def run(args: argparse.Namespace) -> int:
     print(f"replay: mode {handler.config.mode!r}, {estimates} estimates written to {args.out_bag}")
     if copied:
         print(f"replay: copied {', '.join(f.name for f in copied)} from {args.in_bag}")
+    for cause, count in sorted(handler.refused_by_cause.items()):
+        print(f"replay: {count} IMU sample(s) refused: {cause}", file=sys.stderr)
     if handler.refused:
-        print(f"replay: {handler.refused} IMU sample(s) refused; last: {handler.last_error}", file=sys.stderr)
+        print(f"replay: last refused: {handler.last_error}", file=sys.stderr)
     return 0
