@@ -1,17 +1,24 @@
-"""kf_estimator's resident memory over 10 minutes of 1 kHz input (issue 9, goal 4).
+"""kf_estimator's resident memory over 10 minutes of 1 kHz input (issue 9, goal 4), and the soak
+with faults (issue 10).
 
     python benchmarks/node_memory.py [--minutes 10] [--mode batista] [--domain-id 108]
+    python benchmarks/node_memory.py --faults 0.01 --domain-id 109      # the soak
 
 On loopback, in a ROS domain of its own: the installed kf_estimator (reliable input, deep queue),
-a feeder (`node_peers.py feeder`) publishing sensor_msgs/Imu at 1 kHz, and this process
-subscribed to all four outputs (so the node's publishers have a reader, as in flight). The node's
+a feeder (`node_peers.py faulty-feeder`, no faults by default) publishing sensor_msgs/Imu at 1 kHz,
+and this process subscribed to attitude_est and /diagnostics. The node's
 VmRSS (/proc/PID/status) is sampled every 10 s; the result is RSS at the end minus RSS after the
-first minute (target: within 5 MB), and every message must have come out (no loss).
+first minute (target: within 5 MB), and every message must have come out on attitude_est.
+
+Soak (`--faults P`): the feeder makes a sample after a sane one a fault with probability P, every
+kind of `node_peers.FAULTS` alike, and reports how many of each it sent; the node's counters, read
+from its /diagnostics, must equal them, and every other sample must have been published.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import shlex
 import sys
@@ -19,6 +26,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from node_peers import FAULTS
 from node_throughput import HERE, Proc
 
 RATE = 1000.0
@@ -32,11 +40,24 @@ def rss_mb(pid: int) -> float:
     raise RuntimeError(f"no VmRSS for pid {pid}")
 
 
+# the node's /diagnostics key of each fault: refused by cause, or a filter restart
+COUNTER_OF_FAULT = {
+    "nan_gyro": "samples refused: a value is not finite",
+    "inf_accel": "samples refused: a value is not finite",
+    "repeated_stamp": "samples refused: its stamp is not after the previous sample's",
+    "stamp_back": "samples refused: its stamp is not after the previous sample's",
+    "stamp_jump_back": "filter restarts",
+    "absurd_gyro": "samples refused: the estimate was not finite (filter restarted)",
+}
+assert set(COUNTER_OF_FAULT) == set(FAULTS)
+
+
 class Counter:
-    """Raw subscriptions to the node's outputs, counting messages per topic."""
+    """Raw subscriptions to the node's outputs, counting messages per topic; its last /diagnostics."""
 
     def __init__(self, topics: dict[str, type]) -> None:
         import rclpy
+        from diagnostic_msgs.msg import DiagnosticArray
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -48,8 +69,15 @@ class Counter:
             topic: self.node.create_subscription(msg_type, topic, self._counter(topic), qos, raw=True)
             for topic, msg_type in topics.items()
         }
+        self.diagnostics: dict[str, str] = {}
+        self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics, 10)
         self.executor = SingleThreadedExecutor()
         self.executor.add_node(self.node)
+
+    def _on_diagnostics(self, msg) -> None:
+        for status in msg.status:
+            if "kf_estimator" in status.name:
+                self.diagnostics = {kv.key: kv.value for kv in status.values}
 
     def _counter(self, topic: str):
         def on_message(_: bytes) -> None:
@@ -66,42 +94,67 @@ class Counter:
         while time.monotonic() < end:
             self.executor.spin_once(timeout_sec=0.02)
 
+    def wait_matched(self) -> None:
+        """Until every output subscription has matched the node's publisher (none of the first is lost)."""
+        deadline = time.monotonic() + 30.0
+        while not all(s.get_publisher_count() >= 1 for s in self.subscriptions.values()):
+            if time.monotonic() > deadline:
+                sys.exit("the node's publishers were not matched")
+            self.spin(0.05)
+
+
+def soak(injected: dict[str, int], sent: int, counter: Counter) -> None:
+    """The faults injected beside the node's counters, and what was published."""
+    expected: dict[str, int] = {}
+    for fault, n in injected.items():
+        expected[COUNTER_OF_FAULT[fault]] = expected.get(COUNTER_OF_FAULT[fault], 0) + n
+    print(f"faults injected: {injected}")
+    print(f"{'node counter (its /diagnostics)':66s}{'injected':>9s}{'node':>9s}")
+    for key, n in expected.items():
+        node = counter.diagnostics.get(key, "0")
+        print(f"{key:66s}{n:9d}{node:>9s}  {'equal' if str(n) == node else 'DIFFERENT'}")
+    published = sent - sum(n for fault, n in injected.items() if fault != "stamp_jump_back")
+    print(f"attitude_est published {counter.counts['/attitude_est']}, expected (sent - refused) {published}")
+
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--minutes", type=float, default=10.0)
     parser.add_argument("--mode", default="batista")
     parser.add_argument("--domain-id", default="108")
-    parser.add_argument("--feeder", default="feeder", help="node_peers.py command that feeds (soak: faulty-feeder)")
+    parser.add_argument("--faults", type=float, default=0.0, help="probability of a fault per sample (the soak)")
+    parser.add_argument("--seed", type=int, default=0, help="of the faults")
     args = parser.parse_args()
     os.environ.update(ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", ROS_DOMAIN_ID=args.domain_id)
     os.environ["ROS_LOG_DIR"] = tempfile.mkdtemp(prefix="node_memory_ros_log_")
     os.environ.pop("ROS_LOCALHOST_ONLY", None)
     print("command: python " + shlex.join(sys.argv), flush=True)
 
-    from uav_attitude_est.nodes.kf_handler import OUTPUT_TOPICS
+    from geometry_msgs.msg import QuaternionStamped
+
+    from uav_attitude_est.data.topics import ATTITUDE
 
     kf = str(Path(sys.executable).parent / "kf_estimator")
     node = Proc([kf, "--ros-args", "-p", f"mode:={args.mode}", "-p", "reliability:=reliable", "-p", "qos_depth:=50000"])
     feeder = None
     try:
         node.wait_for("filter ready")
-        counter = Counter({"/" + topic: msg_type for topic, msg_type in OUTPUT_TOPICS.items()})
+        # attitude_est only: a reader of all four falls behind on a loaded machine, and the node's
+        # publishers keep the last 10 messages (OUTPUT_QOS_DEPTH) for a reader that lags
+        counter = Counter({"/" + ATTITUDE: QuaternionStamped})
+        counter.wait_matched()
         count = int(args.minutes * 60 * RATE)
-        feeder = Proc(
-            [sys.executable, str(HERE / "node_peers.py"), args.feeder, "/imu/data_raw", str(RATE), str(count)]
-        )
+        feeding = ["faulty-feeder", "/imu/data_raw", str(RATE), str(count), str(args.faults), str(args.seed)]
+        feeder = Proc([sys.executable, str(HERE / "node_peers.py"), *feeding])
         start = time.monotonic()
         samples: list[tuple[float, float]] = []
         while feeder.popen.poll() is None:
             counter.spin(SAMPLE_PERIOD - (time.monotonic() - start) % SAMPLE_PERIOD)
             elapsed = time.monotonic() - start
             samples.append((elapsed, rss_mb(node.popen.pid)))
-            print(
-                f"{elapsed:7.1f} s  RSS {samples[-1][1]:8.2f} MB  outputs {counter.counts['/attitude_est']}", flush=True
-            )
-        counter.spin(3.0)
-        print(" ".join(feeder.lines))
+            print(f"{elapsed:7.1f} s  RSS {samples[-1][1]:8.2f} MB  attitude_est {counter.counts['/attitude_est']}")
+        counter.spin(3.0)  # the last messages, and a /diagnostics (1 Hz) after them
+        print("\n".join(feeder.lines))
         first_minute = next(rss for t, rss in samples if t >= 60.0)
         end = samples[-1][1]
         print(f"sent {count}, received per output topic: {counter.counts}")
@@ -109,11 +162,13 @@ def main() -> None:
             f"kf_estimator ({args.mode}) RSS after the first minute {first_minute:.2f} MB, at the end "
             f"({samples[-1][0] / 60:.1f} min) {end:.2f} MB: growth {end - first_minute:+.2f} MB (target within 5 MB)"
         )
+        if args.faults:
+            line = next(line for line in feeder.lines if line.startswith("faults injected: "))
+            soak(json.loads(line.split(": ", 1)[1]), count, counter)
     finally:
         if feeder is not None:
             feeder.stop()
         node.stop()
-        print("\n".join(line for line in node.lines if "WARN" in line or "ERROR" in line)[-3000:])
 
 
 if __name__ == "__main__":

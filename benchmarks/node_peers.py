@@ -1,6 +1,7 @@
 """The processes around the node under test in benchmarks/node_throughput.py (run by it, not by hand).
 
     python benchmarks/node_peers.py feeder TOPIC RATE COUNT   # publish COUNT Imu at RATE Hz, stamped at sending
+    python benchmarks/node_peers.py faulty-feeder TOPIC RATE COUNT FAULT_PROBABILITY SEED   # the same, with faults
     python benchmarks/node_peers.py object-relay [--ros-args -r __ns:=/NS]
     python benchmarks/node_peers.py raw-relay [--ros-args -r __ns:=/NS]
 
@@ -14,6 +15,10 @@ spliced into fixed messages, so the receiver sees the stamp): the ceiling of a P
 
 from __future__ import annotations
 
+import json
+import math
+import random
+import struct
 import sys
 import time
 
@@ -25,6 +30,7 @@ from rclpy.serialization import serialize_message
 from sensor_msgs.msg import Imu
 
 from uav_attitude_est.data.topics import IMU_INPUT
+from uav_attitude_est.nodes import cdr
 from uav_attitude_est.nodes.kf_handler import OUTPUT_TOPICS
 from uav_attitude_est.nodes.runtime import input_qos, run_node
 
@@ -41,8 +47,33 @@ def imu_template() -> Imu:
     return msg
 
 
-def feed(topic: str, rate: float, count: int) -> None:
-    """Publish `count` serialized Imu messages at `rate`, each stamped with the time it is sent."""
+# Faults of the soak (issue 10), each injected alone between sane samples, so what the node counts
+# for it is known: a non-finite gyro or accelerometer (refused), the previous sample's stamp again or
+# a stamp 0.5 ms before it (refused), a stamp 2 s back (the filter restarts from it), a gyro of
+# 1e300 rad/s (finite, but it overflows the state: not published, the filter restarts).
+FAULTS = ("nan_gyro", "inf_accel", "repeated_stamp", "stamp_back", "stamp_jump_back", "absurd_gyro")
+
+
+def _inject(data: bytearray, fault: str, body: int, ns: int, last_ns: int) -> int:
+    """Apply `fault` to the message bytes; the stamp (ns) to send it with."""
+    if fault == "nan_gyro":
+        struct.pack_into("<d", data, body + cdr.IMU_ANGULAR_VELOCITY, math.nan)
+    elif fault == "inf_accel":
+        struct.pack_into("<d", data, body + cdr.IMU_LINEAR_ACCELERATION + 8, -math.inf)
+    elif fault == "absurd_gyro":
+        struct.pack_into("<d", data, body + cdr.IMU_ANGULAR_VELOCITY, 1e300)
+    elif fault == "repeated_stamp":
+        return last_ns
+    elif fault == "stamp_back":
+        return last_ns - 500_000
+    elif fault == "stamp_jump_back":
+        return ns - 2_000_000_000
+    return ns
+
+
+def feed(topic: str, rate: float, count: int, fault_probability: float = 0.0, seed: int = 0) -> None:
+    """Publish `count` serialized Imu messages at `rate`, each stamped with the time it is sent;
+    with `fault_probability`, a sample after a sane one is a fault (FAULTS, uniformly), counted."""
     rclpy.init()
     node = Node("bench_feeder")
     publisher = node.create_publisher(Imu, topic, RELIABLE)
@@ -52,20 +83,32 @@ def feed(topic: str, rate: float, count: int) -> None:
             sys.exit(f"feeder: nobody subscribed to {topic}")
         time.sleep(0.01)
     time.sleep(0.3)  # discovery of the reverse direction (acknowledgements) settles
-    data = bytearray(serialize_message(imu_template()))
+    sane = serialize_message(imu_template())
+    body = cdr.body_start(cdr.read_header(sane)[2])
+    rng = random.Random(seed)
+    injected = dict.fromkeys(FAULTS, 0)
     period = 1.0 / rate
     start = time.perf_counter()
+    last_ns, fault = 0, None
     for k in range(count):
         due = start + k * period
         wait = due - time.perf_counter()
         if wait > 0:
             time.sleep(wait)
+        data = bytearray(sane)
         ns = time.time_ns()
-        data[4:8] = (ns // 1_000_000_000).to_bytes(4, "little", signed=True)
-        data[8:12] = (ns % 1_000_000_000).to_bytes(4, "little")
+        fault = rng.choice(FAULTS) if fault is None and k > 10 and rng.random() < fault_probability else None
+        if fault is None:
+            last_ns = ns
+        else:
+            injected[fault] += 1
+            ns = _inject(data, fault, body, ns, last_ns)
+        data[4:12] = struct.pack("<iI", ns // 1_000_000_000, ns % 1_000_000_000)
         publisher.publish(bytes(data))
     late = time.perf_counter() - (start + (count - 1) * period)
     print(f"feeder: {count} sent, {late * 1e3:.1f} ms behind schedule at the end", flush=True)
+    if fault_probability:
+        print("faults injected: " + json.dumps(injected), flush=True)
     time.sleep(1.0)  # keep the writer alive while the last messages are acknowledged
     node.destroy_node()
     rclpy.shutdown()
@@ -121,6 +164,9 @@ def main() -> int:
     command, args = sys.argv[1], sys.argv[2:]
     if command == "feeder":
         feed(args[0], float(args[1]), int(args[2]))
+        return 0
+    if command == "faulty-feeder":
+        feed(args[0], float(args[1]), int(args[2]), float(args[3]), int(args[4]))
         return 0
     relay = {"object-relay": ObjectRelay, "raw-relay": RawRelay}[command]
     return run_node(relay, relay.__name__, ["node_peers", *args])
