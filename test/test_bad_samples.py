@@ -22,6 +22,8 @@ from uav_attitude_est.core.stamps import seconds_to_stamp
 from uav_attitude_est.nodes.kf_handler import ESTIMATE_NOT_FINITE, OUTPUT_TOPICS, WARNING_PERIOD, KfHandler, kf_config
 from uav_attitude_est.sim.rotating_body import rotating_body
 
+pytestmark = pytest.mark.ros  # rclpy's messages and serialization
+
 RATE = 100.0
 NOT_FINITE = "a value is not finite"
 
