@@ -1,6 +1,8 @@
 """Checksums of the package's estimates on every bundled bag and mode (issue 7: a restructuring must not
-change a single bit). `python test/regression_checksums.py --write` records them in
-test/data/regression_checksums.json; test_regression.py compares against that file."""
+change a single bit), with issue 8's choices switched off (`modes.seed_filter_params`: the seed's
+filters as they were when the checksums were recorded; the new defaults are tested for accuracy).
+`python test/regression_checksums.py --write` records them in test/data/regression_checksums.json;
+test_regression.py compares against that file."""
 
 from __future__ import annotations
 
@@ -12,6 +14,9 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+
+from uav_attitude_est.core.modes import seed_filter_params
+from uav_attitude_est.core.params import ros_parameter_name
 
 ROOT = Path(__file__).resolve().parents[1]
 RECORD = ROOT / "test" / "data" / "regression_checksums.json"
@@ -39,9 +44,19 @@ def estimate_checksums() -> dict[str, str]:
         imu = read_imu(bag)
         frame = "frd" if bag.name.endswith("_frd") else "flu"
         for mode in MODES:
-            e = estimate(imu.t, imu.gyro, imu.accel, mode=mode, imu_frame=frame)
+            e = estimate(imu.t, imu.gyro, imu.accel, mode=mode, imu_frame=frame, **seed_filter_params(mode))
             out[f"{bag.name}/{mode}"] = _digest(e.quaternion, e.roll, e.pitch, e.gyro_bias, e.tilt_covariance)
     return out
+
+
+def _yaml(value: object) -> str:
+    """A parameter value as YAML that ROS reads back with its type (1e-08 alone is a string to YAML 1.1)."""
+    if isinstance(value, (tuple, list)):
+        return "[" + ", ".join(_yaml(v) for v in value) + "]"
+    if isinstance(value, float):
+        mantissa, _, exponent = repr(value).partition("e")
+        return (mantissa if "." in mantissa else mantissa + ".0") + (f"e{exponent}" if exponent else "")
+    return json.dumps(value)
 
 
 def replay_checksums(bags: list[Path]) -> dict[str, str]:
@@ -59,11 +74,11 @@ def replay_checksums(bags: list[Path]) -> dict[str, str]:
         for bag in bags:
             for mode in MODES:
                 target = Path(tmp) / f"{bag.name}_{mode}"
-                args = [str(bag), str(target), "--mode", mode]
-                if bag.name.endswith("_frd"):
-                    params = Path(tmp) / "frd.yaml"
-                    params.write_text("/**:\n  ros__parameters:\n    imu_frame: frd\n")
-                    args += ["--params-file", str(params)]
+                params = Path(tmp) / f"{mode}_{bag.name}.yaml"
+                values = {**seed_filter_params(mode), **({"imu_frame": "frd"} if bag.name.endswith("_frd") else {})}
+                lines = [f"    {ros_parameter_name(mode, k)}: {_yaml(v)}" for k, v in values.items()]
+                params.write_text("/**:\n  ros__parameters:\n" + "\n".join(lines) + "\n")
+                args = [str(bag), str(target), "--mode", mode, "--params-file", str(params)]
                 if main(["replay", *args]) != 0:
                     raise RuntimeError(f"replay of {bag} failed")
                 h = hashlib.sha256()

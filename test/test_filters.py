@@ -2,11 +2,13 @@
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from uav_attitude_est import MODES, estimate, make_filter, make_params
 from uav_attitude_est.core import design
 from uav_attitude_est.core.frames import vectors_in_frame
 from uav_attitude_est.core.inclinometer import roll_pitch_from_accel
+from uav_attitude_est.core.modes import seed_filter_params
 from uav_attitude_est.core.params import STANDARD_GRAVITY as GRAVITY
 from uav_attitude_est.core.rotations import inclination_error, roll_pitch_from_quaternion, tilt_quaternion
 from uav_attitude_est.sim.rotating_body import rotating_body
@@ -20,16 +22,29 @@ def _rms(x):
     return float(np.sqrt(np.mean(np.square(x))))
 
 
+def _interval_mean_rates(rec, gyro_bias):
+    """What a MEMS IMU outputs at t_k: the mean rate over (t_{k-1}, t_k] (the constant rate that
+    turns the body from its attitude at t_{k-1} to that at t_k), plus the bias; sample 0 as sampled."""
+    q = Rotation.from_quat(rec.reference)
+    mean = (q[:-1].inv() * q[1:]).as_rotvec() / np.diff(rec.t)[:, None]
+    return np.vstack([rec.gyro[:1], mean + np.asarray(gyro_bias)])
+
+
+@pytest.mark.parametrize("gyro_interval", ["ending", "trapezoid"])
 @pytest.mark.parametrize("mode", MODES)
-def test_same_motion_at_100_200_1000_hz_gives_the_same_estimates(mode):
+def test_same_motion_at_100_200_1000_hz_gives_the_same_estimates(mode, gyro_interval):
     # Noise-free sensors with a gyro bias, turning about all axes at up to 1.3 rad/s; compared on
-    # the 100 Hz stamps. Applying each gyro sample to the whole interval before it (the wrong
-    # half, the same as timing the gyro half a sample late) shows up as 0.09-0.17 deg here; the
-    # trapezoidal, exactly rotated discretization gives under 0.006 deg (benchmarks/filter_figures.py).
+    # the 100 Hz stamps; each convention with the sensor it describes: 'ending' a gyro that outputs
+    # the mean rate over the interval ending at its stamp (MEMS IMUs), 'trapezoid' one sampled at
+    # its stamps. Giving a filter the other sensor (the gyro half a sample late or early) shows up
+    # as 0.09-0.17 deg here; the matching, exactly rotated discretization gives under 0.006 deg
+    # (benchmarks/filter_figures.py).
     by_rate = {}
     for rate in (100, 200, 1000):
         rec = rotating_body(rate, 20.0, GYRO_BIAS, speed=3.0)
-        by_rate[rate] = estimate(rec.t, rec.gyro, rec.accel, mode=mode).quaternion[:: rate // 100]
+        gyro = _interval_mean_rates(rec, GYRO_BIAS) if gyro_interval == "ending" else rec.gyro
+        est = estimate(rec.t, gyro, rec.accel, mode=mode, gyro_interval=gyro_interval)
+        by_rate[rate] = est.quaternion[:: rate // 100]
     after_5_s = np.arange(len(by_rate[100])) >= 500
     for rate in (200, 1000):
         difference = inclination_error(by_rate[rate][after_5_s], by_rate[100][after_5_s])
@@ -44,17 +59,15 @@ def test_batista_on_the_seeds_simulation():
     rec = rotating_body(200, 40.0, bias, amplitude=0.5)  # tilts about x and y make every bias observable
     accel = rec.accel + rng.normal(0.0, np.sqrt(0.01), rec.accel.shape)
     gyro = rec.gyro + rng.normal(0.0, np.sqrt(0.01 * np.pi / 180), rec.gyro.shape)
-    est = estimate(
-        rec.t,
-        gyro,
-        accel,
-        mode="batista",
+    seeds_values = dict(
         gravity_process_noise=0.05,
         bias_process_noise=0.01,
         accel_noise=0.01,
         initial_gravity_variance=10.0,
         initial_bias_variance=10.0,
     )
+    # the seed's filter: issue 8's choices off (the simulated gyro is sampled at the stamps)
+    est = estimate(rec.t, gyro, accel, mode="batista", **{**seed_filter_params("batista"), **seeds_values})
     converged = rec.t >= 5.0
     raw = tilt_quaternion(*roll_pitch_from_accel(accel))
     filter_error = _rms(inclination_error(est.quaternion[converged], rec.reference[converged]))

@@ -9,10 +9,15 @@ argument, and recompiling it in every process would cost seconds.
 
 Discretization, common to all filters (see each filter for its covariance):
 - Sample k carries the stamp t_k, the gyro rate w_k and the specific force a_k measured at t_k.
-- The interval (t_{k-1}, t_k] is propagated with the mean rate `(w_{k-1} + w_k) / 2` (the
-  trapezoidal rule: second-order accurate, so rate independent; applying w_k alone to the whole
-  interval lags by dt/2), held constant so the rotation over the interval is exact.
-- The accelerometer measurement a_k corrects the state at t_k.
+- Which interval a gyro sample covers (`gyro_interval`): 'ending' (the default) takes w_k as the
+  mean rate over (t_{k-1}, t_k], what MEMS IMUs output (the rate averaged by their decimation
+  filter up to the sample's stamp; VQF integrates the same way); 'trapezoid' (the seed's filters
+  before issue 8) takes `(w_{k-1} + w_k) / 2`, exact for a rate sampled at the stamps. Either way
+  the rate is held constant over the interval, so the rotation over it is exact, and each is rate
+  independent for the sensor it assumes. Measured on the real recordings (BENCHMARKS.md), 'ending'
+  is the better description of their IMUs: 'trapezoid' puts every sample half an interval late.
+- The accelerometer measurement a_k corrects the state at t_k: as it is, or low-passed in an
+  inertial frame (`accel_lowpass_time`, `lowpass_accel`).
 """
 
 from __future__ import annotations
@@ -134,12 +139,15 @@ INPUT_STATE_FIELDS = [
     ("t_prev", np.float64),  # s, stamp of the last sample taken
     ("w_prev", np.float64, 3),  # rad/s, its gyro rate (FLU)
     ("a_prev", np.float64, 3),  # m/s^2, its calibrated accelerometer reading (FLU)
+    ("a_lowpass", np.float64, 3),  # m/s^2, accelerometer low-passed in an inertial frame, body axes (FLU)
+    ("lowpass_elapsed", np.float64),  # s since the first sample, for the low-pass's start (mean)
 ]
 # What every mode's scratch record holds: this step's inputs (recomputed from the state each step).
 INPUT_SCRATCH_FIELDS = [
     ("a_now", np.float64, 3),  # m/s^2, calibrated accelerometer reading at t (FLU)
     ("w_mean", np.float64, 3),  # rad/s, mean gyro rate over the interval (FLU)
     ("a_mean", np.float64, 3),  # m/s^2, mean accelerometer reading over the interval (FLU)
+    ("a_measured", np.float64, 3),  # m/s^2, what the correction uses: a_now or its low-pass (FLU)
 ]
 # The head of every mode's packed parameters: the common parameters, in the filter's axes.
 COMMON_PARAMS_FIELDS = [
@@ -147,6 +155,8 @@ COMMON_PARAMS_FIELDS = [
     ("imu_sign", np.float64, 3),  # IMU axes to FLU: (1, -1, -1) for FRD, ones for FLU
     ("accel_bias", np.float64, 3),  # m/s^2, IMU axes (subtracted before the turn to FLU)
     ("gyro_bias", np.float64, 3),  # rad/s, FLU axes (turned once here, not in every step)
+    ("gyro_ending", np.bool_),  # gyro_interval == 'ending'
+    ("accel_lowpass_time", np.float64),  # s, 0: the accelerometer as it is
 ]
 
 
@@ -163,6 +173,8 @@ def pack_common(params, packed: np.ndarray) -> None:
     packed["imu_sign"] = sign
     packed["accel_bias"] = params.accel_bias
     packed["gyro_bias"] = sign * np.asarray(params.gyro_bias, dtype=float)
+    packed["gyro_ending"] = params.gyro_interval == "ending"
+    packed["accel_lowpass_time"] = params.accel_lowpass_time
 
 
 def pack(params, dtype: np.dtype) -> np.ndarray:
@@ -183,9 +195,10 @@ FIRST_SAMPLE, UPDATED, NOT_FINITE, TIME_NOT_INCREASING = 1, 0, -1, -2
 def prepare_inputs(state, scratch, p, t, gyro, accel):
     """Check a sample, turn it into calibrated FLU inputs, and return (status, dt).
 
-    Writes into `scratch` the calibrated FLU accelerometer reading at t and, from the second sample
-    on, the interval's mean gyro rate and mean accelerometer reading (trapezoidal rule, see the
-    module docstring); then remembers the sample in `state`. A refused sample (non-finite values,
+    Writes into `scratch` the calibrated FLU accelerometer reading at t (also as `a_measured`) and,
+    from the second sample on, the interval's mean gyro rate (`gyro_interval`, see the module
+    docstring) and mean accelerometer reading (trapezoidal); then remembers the sample in `state`.
+    The first sample also starts the accelerometer low-pass. A refused sample (non-finite values,
     stamp not after the previous one) changes nothing.
     """
     if not math.isfinite(t):
@@ -203,11 +216,44 @@ def prepare_inputs(state, scratch, p, t, gyro, accel):
     for i in range(3):
         a_now[i] = sign[i] * (accel[i] - bias[i])
         w_now = sign[i] * gyro[i]
-        if not first:
-            w_mean[i] = 0.5 * (w_prev[i] + w_now)
+        scratch.a_measured[i] = a_now[i]
+        if first:
+            state.a_lowpass[i] = a_now[i]
+        else:
+            w_mean[i] = w_now if p.gyro_ending else 0.5 * (w_prev[i] + w_now)
             a_mean[i] = 0.5 * (a_prev[i] + a_now[i])
         w_prev[i] = w_now
         a_prev[i] = a_now[i]
+    if first:
+        state.lowpass_elapsed = 0.0
     state.t_prev = t
     state.initialized = True
     return (FIRST_SAMPLE if first else UPDATED), dt
+
+
+@njit
+def lowpass_accel(state, scratch, p, rate, dt):
+    """Low-pass of the accelerometer in an inertial frame, into `scratch.a_measured` (body axes).
+
+    Linear accelerations are what corrupts the accelerometer's gravity direction; in an inertial
+    frame they average out (they are the derivative of a bounded velocity) while gravity stays
+    fixed. So the reading is filtered there, not in body axes, where turning would smear gravity
+    too: the filtered vector, kept in body axes, is first turned with the body by the filter's own
+    bias-corrected `rate` over the interval (exactly as gravity, `rotate_gravity`), then moved
+    towards a_k by the first-order low-pass `1 - exp(-dt / T)` (rate independent), T =
+    `accel_lowpass_time`. For the first T seconds the weight is at least dt / (time since the
+    first sample): the running mean of the samples so far, so the start is not the first sample's
+    noise and linear acceleration alone (the initialisation from the first samples). The
+    correction then reads `a_measured`; a gyro error over about T (a bias error b gives a lag of
+    b T) is the price, which the bias-estimating modes remove. T = 0: a_measured is a_k.
+    """
+    time_constant = p.accel_lowpass_time
+    if time_constant <= 0.0:
+        return
+    lowpass = state.a_lowpass
+    rotate_gravity(rate, dt, lowpass, lowpass)
+    state.lowpass_elapsed += dt
+    weight = max(dt / state.lowpass_elapsed, 1.0 - math.exp(-dt / time_constant))
+    for i in range(3):
+        lowpass[i] += weight * (scratch.a_now[i] - lowpass[i])
+        scratch.a_measured[i] = lowpass[i]

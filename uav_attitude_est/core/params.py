@@ -26,6 +26,7 @@ from typing import Any
 
 from uav_attitude_est.core.frames import IMU_FRAMES
 
+GYRO_INTERVALS = ("ending", "trapezoid")
 STANDARD_GRAVITY = 9.80665  # m/s^2
 
 
@@ -149,6 +150,23 @@ class CommonParams:
         length=3,
     )
 
+    gyro_interval: str = spec(
+        "ending",
+        "",
+        "which interval a gyro sample covers: 'ending', the mean rate over (t_{k-1}, t_k] (what MEMS "
+        "IMUs output; best on the real recordings), or 'trapezoid', (w_{k-1} + w_k) / 2 over it (a "
+        "rate sampled at the stamps; the seed's filters before issue 8)",
+        choices=GYRO_INTERVALS,
+    )
+    accel_lowpass_time: float = spec(
+        1.0,
+        "s",
+        "time constant of the accelerometer's low-pass in an inertial frame (linear accelerations "
+        "average out there, gravity does not); the correction uses the filtered reading, and its "
+        "first seconds are the mean of the samples so far. 0: the raw reading (the seed's filters)",
+        minimum=0.0,
+    )
+
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
             # lists are accepted and stored as tuples (immutable, hashable)
@@ -156,6 +174,9 @@ class CommonParams:
 
 
 COMMON_FIELDS = tuple(f.name for f in dataclasses.fields(CommonParams))
+# The common parameters' values that switch issue 8's choices off (the seed's filters as they were);
+# each mode adds its former defaults (`ModeSpec.seed_filter`, `modes.seed_filter_params`).
+SEED_FILTER_COMMON = {"gyro_interval": "trapezoid", "accel_lowpass_time": 0.0}
 
 
 def ros_parameter_name(mode: str, field_name: str) -> str:

@@ -15,7 +15,7 @@ from typing import Any
 
 from uav_attitude_est.core.modes import augmented, batista, scalar
 from uav_attitude_est.core.modes.contract import ModeSpec
-from uav_attitude_est.core.params import CommonParams, ParameterError
+from uav_attitude_est.core.params import SEED_FILTER_COMMON, CommonParams, ParameterError
 
 _BUILT_IN = (scalar.SPEC, augmented.SPEC, batista.SPEC)
 _REGISTRY: dict[str, ModeSpec] = {spec.name: spec for spec in _BUILT_IN}
@@ -57,3 +57,9 @@ def make_params(mode: str, **values: Any) -> CommonParams:
     if unknown:
         raise ValueError(f"unknown parameter(s) {unknown} for mode {mode!r}; known: {sorted(known)}")
     return cls(**values)
+
+
+def seed_filter_params(mode: str) -> dict[str, Any]:
+    """The parameter values that switch every issue-8 choice off: the mode is then the seed's
+    filter as it was before (trapezoidal gyro interval, raw accelerometer, former noise defaults)."""
+    return {**SEED_FILTER_COMMON, **dict(get(mode).seed_filter)}

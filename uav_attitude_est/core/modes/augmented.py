@@ -33,10 +33,17 @@ class AugmentedParams(scalar.ScalarParams):
     """Angle and gyro bias per axis, seed eqs. (11)-(13), (23)-(25): the scalar filter's
     parameters and those of the bias state."""
 
+    # Default tuning (issue 8), the best of a grid on every real recording together with the
+    # accelerometer low-pass of 1 s (BENCHMARKS.md): R = 3e-4 (was 1e-3); P(0)[1,1] = 1e-2, a
+    # 6 deg/s standard deviation (was 1e-4, 0.6 deg/s), so that uncalibrated MEMS biases of
+    # several deg/s are learnt in seconds rather than minutes.
+    measurement_noise: tuple[float, float] = positive(
+        "rad^2*s", "R: intensity of the inclinometer angle noise, [roll, pitch]", (3e-4, 3e-4), length=2
+    )
     bias_process_noise: tuple[float, float] = positive(
         "rad^2/s^3", "Q[1,1]: intensity of the gyro bias random walk, [roll (x), pitch (y)]", (1e-8, 1e-8), length=2
     )
-    initial_bias_variance: float = positive("rad^2/s^2", "P(0)[1,1]: variance of the initial gyro bias", 1e-4)
+    initial_bias_variance: float = positive("rad^2/s^2", "P(0)[1,1]: variance of the initial gyro bias", 1e-2)
 
 
 STATE = km.record_dtype(
@@ -120,13 +127,13 @@ def _correct(state, p, dt, predicted, measured):
 def step(state, scratch, p, t, gyro, accel):
     """One sample; returns a kinematics status code (negative: refused, state unchanged)."""
     status, dt = km.prepare_inputs(state, scratch, p, t, gyro, accel)
-    measured = km.flu_roll_pitch(scratch.a_now)
     if status == km.FIRST_SAMPLE:
-        _start(state, p, measured)
+        _start(state, p, km.flu_roll_pitch(scratch.a_now))
     if status != km.UPDATED:
         return status
     predicted = _predict(state, scratch, p, dt)
-    _correct(state, p, dt, predicted, measured)
+    km.lowpass_accel(state, scratch, p, scratch.rate, dt)
+    _correct(state, p, dt, predicted, km.flu_roll_pitch(scratch.a_measured))
     return status
 
 
@@ -208,4 +215,5 @@ SPEC = ModeSpec(
     colour="tab:orange",
     complementary_pair=ComplementaryPair("(18)", "14", _complementary_pair),
     sweep=Sweep("R, with Q fixed", "18-19, 24-25", _r_variants),
+    seed_filter=(("measurement_noise", (1e-3, 1e-3)), ("initial_bias_variance", 1e-4)),
 )

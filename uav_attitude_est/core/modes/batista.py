@@ -30,10 +30,12 @@ from uav_attitude_est.core.jit import njit
 from uav_attitude_est.core.modes.contract import ModeSpec, NoiseStatistics
 from uav_attitude_est.core.params import CommonParams, positive
 
-# Default tuning: crossover sqrt(Sigma_g/Theta) = 0.1 rad/s, the best of a coarse grid (factors of
-# 10) on the six BROAD trials (benchmarks/broad_accuracy.py, BENCHMARKS.md): moving vehicles need the
-# gyro to carry the attitude through seconds of linear acceleration. The large P(0) still converges
-# in seconds.
+# Default tuning (issue 8): with the accelerometer low-passed in an inertial frame for 1 s
+# (accel_lowpass_time), Theta = 0.1 (crossover sqrt(Sigma_g/Theta) = 0.32 rad/s; was 1.0 on the raw
+# reading), a bias random walk of 1e-6 rad^2/s^3 (was 1e-8) and P(0) of the bias 1e-2 rad^2/s^2,
+# a 6 deg/s standard deviation (was 1e-4): the best of a grid on every real recording together
+# (BENCHMARKS.md) among the settings that learn a 5 deg/s bias within 15 s in hover with
+# translational bursts (test_accuracy.py).
 
 
 @dataclass(frozen=True)
@@ -44,15 +46,15 @@ class BatistaParams(CommonParams):
         "m^2/s^5", "Sigma[0:3,0:3] = this * I3: intensity of the model noise on the body-axes gravity vector", 1e-2
     )
     bias_process_noise: float = positive(
-        "rad^2/s^3", "Sigma[3:6,3:6] = this * I3: intensity of the gyro bias random walk", 1e-8
+        "rad^2/s^3", "Sigma[3:6,3:6] = this * I3: intensity of the gyro bias random walk", 1e-6
     )
     accel_noise: float = positive(
-        "m^2/s^3", "Theta = this * I3: intensity of the accelerometer noise, linear accelerations included", 1.0
+        "m^2/s^3", "Theta = this * I3: intensity of the accelerometer noise, linear accelerations included", 0.1
     )
     initial_gravity_variance: float = positive(
         "m^2/s^4", "P(0)[0:3,0:3]: variance of the first accelerometer sample", 1.0
     )
-    initial_bias_variance: float = positive("rad^2/s^2", "P(0)[3:6,3:6]: variance of the initial gyro bias", 1e-4)
+    initial_bias_variance: float = positive("rad^2/s^2", "P(0)[3:6,3:6]: variance of the initial gyro bias", 1e-2)
 
 
 STATE = km.record_dtype(
@@ -69,7 +71,8 @@ SCRATCH = km.record_dtype(
     [
         ("transition", np.float64, (6, 6)),  # F = exp(A dt)
         ("integral", np.float64, (3, 3)),  # J = int_0^dt exp(-S(w) s) ds
-        ("skew_y", np.float64, (3, 3)),  # S(y), y the interval's mean accelerometer reading
+        ("rate", np.float64, 3),  # rad/s, bias-corrected mean rate (FLU), turns the accelerometer low-pass
+        ("skew_y", np.float64, (3, 3)),  # S(y), y the interval's mean accelerometer reading (or low-pass)
         ("gravity_predicted", np.float64, 3),  # x1 <- F x
         ("product", np.float64, (6, 6)),  # F P, then (I - K C) P-
         ("predicted", np.float64, (6, 6)),  # P-
@@ -154,14 +157,14 @@ def _start(state, scratch, p):
 
 
 @njit
-def _transition(scratch, dt):
-    """F = exp(A dt) = [[R, -J S(y)], [0, I]]: eq. (26) with A held over the interval."""
+def _transition(scratch, dt, y):
+    """F = exp(A dt) = [[R, -J S(y)], [0, I]]: eq. (26) with A held over the interval; y the
+    interval's mean accelerometer reading, or its low-pass where the correction uses that."""
     transition, integral, skew_y = scratch.transition, scratch.integral, scratch.skew_y
     transition[:, :] = 0.0
     for i in range(3, 6):
         transition[i, i] = 1.0
     km.rotation_and_integral(scratch.w_mean, dt, transition[0:3, 0:3], integral)
-    y = scratch.a_mean
     skew_y[0, 0], skew_y[0, 1], skew_y[0, 2] = 0.0, -y[2], y[1]
     skew_y[1, 0], skew_y[1, 1], skew_y[1, 2] = y[2], 0.0, -y[0]
     skew_y[2, 0], skew_y[2, 1], skew_y[2, 2] = -y[1], y[0], 0.0
@@ -200,8 +203,8 @@ def _predict(state, scratch, p, dt):
 
 @njit
 def _correct(state, scratch, p, dt):
-    """y = a_k, C = [I3, 0], measurement variance Theta / dt; Joseph form, then exactly symmetric:
-    P = (I - K C) P- (I - K C)^T + (Theta / dt) K K^T."""
+    """y = a_k (or its low-pass, `a_measured`), C = [I3, 0], measurement variance Theta / dt;
+    Joseph form, then exactly symmetric: P = (I - K C) P- (I - K C)^T + (Theta / dt) K K^T."""
     predicted, gain, innovation_cov = scratch.predicted, scratch.gain, scratch.innovation_cov
     measurement_variance = p.accel_noise / dt
     for i in range(3):
@@ -209,8 +212,8 @@ def _correct(state, scratch, p, dt):
             innovation_cov[i, j] = predicted[i, j] + (measurement_variance if i == j else 0.0)
     _inverse_3x3_into(innovation_cov, scratch.inverse)
     _matmul_into(predicted[:, 0:3], scratch.inverse, gain)
-    a_now, gravity, bias = scratch.a_now, state.gravity, state.bias
-    r0, r1, r2 = a_now[0] - gravity[0], a_now[1] - gravity[1], a_now[2] - gravity[2]
+    a_measured, gravity, bias = scratch.a_measured, state.gravity, state.bias
+    r0, r1, r2 = a_measured[0] - gravity[0], a_measured[1] - gravity[1], a_measured[2] - gravity[2]
     for i in range(3):
         gravity[i] += gain[i, 0] * r0 + gain[i, 1] * r1 + gain[i, 2] * r2
     for i in range(3):
@@ -240,7 +243,10 @@ def step(state, scratch, p, t, gyro, accel):
         _start(state, scratch, p)
     if status != km.UPDATED:
         return status
-    _transition(scratch, dt)
+    for i in range(3):
+        scratch.rate[i] = scratch.w_mean[i] - state.bias[i]
+    km.lowpass_accel(state, scratch, p, scratch.rate, dt)
+    _transition(scratch, dt, scratch.a_mean if p.accel_lowpass_time <= 0.0 else scratch.a_measured)
     _predict(state, scratch, p, dt)
     _correct(state, scratch, p, dt)
     return status
@@ -321,4 +327,5 @@ SPEC = ModeSpec(
     gyro_bias_variance=lambda state: np.diag(state["cov"])[3:].copy(),
     bias_axes="xyz",
     colour="tab:green",
+    seed_filter=(("accel_noise", 1.0), ("bias_process_noise", 1e-8), ("initial_bias_variance", 1e-4)),
 )

@@ -90,6 +90,9 @@ class ModeSpec:
     colour: str  # matplotlib colour of its lines in the report
     complementary_pair: ComplementaryPair | None = None
     sweep: Sweep | None = None
+    # (field, value) pairs that, with `params.SEED_FILTER_COMMON`, give the seed's filter as it was
+    # before issue 8 (its former defaults where issue 8 changed them)
+    seed_filter: tuple[tuple[str, Any], ...] = ()
 
     @property
     def covariance_shape(self) -> tuple[int, ...]:

@@ -28,8 +28,10 @@ from uav_attitude_est.core.jit import njit
 from uav_attitude_est.core.modes.contract import ComplementaryPair, ModeSpec, NoiseStatistics, Sweep
 from uav_attitude_est.core.params import CommonParams, positive
 
-# Default tuning: a gyro-to-inclinometer crossover of sqrt(Q/R) = 0.32 rad/s (time constant about
-# 3 s, as VQF's default accelerometer time constant).
+# Default tuning (issue 8): the inclinometer angles of the accelerometer low-passed in an inertial
+# frame (accel_lowpass_time, 1 s), with a gyro-to-inclinometer crossover of sqrt(Q/R) = 1 rad/s:
+# the best of a grid over R and the time constant on every real recording together
+# (BENCHMARKS.md; before: R = 1e-3 on the raw reading, crossover 0.32 rad/s).
 
 
 @dataclass(frozen=True)
@@ -43,7 +45,7 @@ class ScalarParams(CommonParams):
         length=2,
     )
     measurement_noise: tuple[float, float] = positive(
-        "rad^2*s", "R: intensity of the inclinometer angle noise, [roll, pitch]", (1e-3, 1e-3), length=2
+        "rad^2*s", "R: intensity of the inclinometer angle noise, [roll, pitch]", (1e-4, 1e-4), length=2
     )
     initial_angle_variance: float = positive("rad^2", "P(0)[0,0]: variance of the first inclinometer angle", 0.1)
 
@@ -117,13 +119,13 @@ def _correct(state, p, dt, predicted, measured):
 def step(state, scratch, p, t, gyro, accel):
     """One sample; returns a kinematics status code (negative: refused, state unchanged)."""
     status, dt = km.prepare_inputs(state, scratch, p, t, gyro, accel)
-    measured = km.flu_roll_pitch(scratch.a_now)
     if status == km.FIRST_SAMPLE:
-        _start(state, p, measured)
+        _start(state, p, km.flu_roll_pitch(scratch.a_now))
     if status != km.UPDATED:
         return status
     predicted = _predict(state, scratch, p, dt)
-    _correct(state, p, dt, predicted, measured)
+    km.lowpass_accel(state, scratch, p, scratch.rate, dt)
+    _correct(state, p, dt, predicted, km.flu_roll_pitch(scratch.a_measured))
     return status
 
 
@@ -213,4 +215,5 @@ SPEC = ModeSpec(
     colour="tab:blue",
     complementary_pair=ComplementaryPair("(15)", "13", _complementary_pair),
     sweep=Sweep("R/Q ratios", "15-17, 22-23", _ratio_variants),
+    seed_filter=(("measurement_noise", (1e-3, 1e-3)),),
 )
