@@ -5,16 +5,20 @@ Run by hand: `python benchmarks/filter_figures.py`. Prints
   inclination error after 5 s, and the 20-30 s mean bias error per component;
 - the augmented filter on the seed's linear simulations (sections 2.1.1, 2.1.4; sine, square);
 - rate independence: the same noise-free motion with a gyro bias at 100, 200 and 1000 Hz, RMS
-  difference from 100 Hz after 5 s, and, for scale, the same with the gyro timed half a sample
-  late (the error of applying each sample to the whole interval before it).
+  difference from 100 Hz after 5 s: `gyro_interval: trapezoid` with a gyro sampled at the stamps,
+  and, for scale, timed half a sample late; `ending` with a gyro that outputs the interval's mean.
+The seed's simulations run the seed's filter (issue 8's choices off, `modes.seed_filter_params`).
 """
 
 from __future__ import annotations
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from uav_attitude_est import MODES, estimate
 from uav_attitude_est.core.inclinometer import roll_pitch_from_accel
+from uav_attitude_est.core.modes import seed_filter_params
+from uav_attitude_est.core.params import SEED_FILTER_COMMON
 from uav_attitude_est.core.params import STANDARD_GRAVITY as GRAVITY
 from uav_attitude_est.core.rotations import inclination_error, tilt_quaternion
 from uav_attitude_est.sim.rotating_body import rotating_body
@@ -40,7 +44,7 @@ def batista_simulation() -> None:
         rec = rotating_body(200, 40.0, bias, amplitude=0.5)
         accel = rec.accel + rng.normal(0.0, np.sqrt(0.01), rec.accel.shape)
         gyro = rec.gyro + rng.normal(0.0, np.sqrt(0.01 * np.pi / 180), rec.gyro.shape)
-        est = estimate(rec.t, gyro, accel, mode="batista", **SEED_BATISTA)
+        est = estimate(rec.t, gyro, accel, mode="batista", **{**seed_filter_params("batista"), **SEED_BATISTA})
         late = rec.t >= 5.0
         window = (rec.t >= 20.0) & (rec.t <= 30.0)
         raw = tilt_quaternion(*roll_pitch_from_accel(accel))
@@ -69,6 +73,7 @@ def augmented_linear_simulations() -> None:
         est = estimate(
             t, gyro, accel, mode="augmented", angle_process_noise=(1, 1), bias_process_noise=(1, 1),
             measurement_noise=(1, 1), initial_angle_variance=1.0, initial_bias_variance=1.0,
+            **SEED_FILTER_COMMON,
         )  # fmt: skip
         late = t >= 20.0
         angle_error = np.angle(np.exp(1j * (est.roll - roll)))[late]
@@ -85,18 +90,22 @@ def rate_independence() -> None:
     gyro_bias = (0.02, -0.03, 0.01)
     for mode in MODES:
         row = f"  {mode:10s}"
-        for late_by_half in (False, True):
+        for gyro_interval, sensor in (("trapezoid", "at the stamps"), ("trapezoid", "half late"), ("ending", "mean")):
             by_rate = {}
             for rate in (100, 200, 1000):
                 rec = rotating_body(rate, 20.0, gyro_bias, speed=3.0)
                 gyro = rec.gyro
-                if late_by_half:  # each sample is the rate half a period earlier
+                if sensor == "half late":  # each sample is the rate half a period earlier
                     gyro = rotating_body(rate, 20.0, gyro_bias, speed=3.0, time_offset=-0.5 / rate).gyro
-                by_rate[rate] = estimate(rec.t, gyro, rec.accel, mode=mode).quaternion[:: rate // 100]
+                if sensor == "mean":  # the mean rate over the interval ending at each stamp (MEMS IMUs)
+                    q = Rotation.from_quat(rec.reference)
+                    mean = (q[:-1].inv() * q[1:]).as_rotvec() * rate + np.asarray(gyro_bias)
+                    gyro = np.vstack([rec.gyro[:1], mean])
+                est = estimate(rec.t, gyro, rec.accel, mode=mode, gyro_interval=gyro_interval)
+                by_rate[rate] = est.quaternion[:: rate // 100]
             after = np.arange(len(by_rate[100])) >= 500
             diffs = [rms_deg(inclination_error(by_rate[r][after], by_rate[100][after])) for r in (200, 1000)]
-            label = "gyro half a sample late" if late_by_half else "as sampled"
-            row += f"  {label}: 200 Hz {diffs[0]:.4f}, 1000 Hz {diffs[1]:.4f}"
+            row += f"  {gyro_interval}, gyro {sensor}: 200 Hz {diffs[0]:.4f}, 1000 Hz {diffs[1]:.4f}"
         print(row)
 
 

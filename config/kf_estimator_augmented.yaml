@@ -12,9 +12,11 @@ kf_estimator:
     gravity: 9.80665
     accel_bias: [0.0, 0.0, 0.0]
     gyro_bias: [0.0, 0.0, 0.0]
+    gyro_interval: ending
+    accel_lowpass_time: 1.0
     augmented:
       angle_process_noise: [0.0001, 0.0001]
-      measurement_noise: [0.001, 0.001]
+      measurement_noise: [0.0003, 0.0003]
       initial_angle_variance: 0.1
       bias_process_noise: [1.0e-08, 1.0e-08]
-      initial_bias_variance: 0.0001
+      initial_bias_variance: 0.01

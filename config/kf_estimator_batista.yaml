@@ -12,9 +12,11 @@ kf_estimator:
     gravity: 9.80665
     accel_bias: [0.0, 0.0, 0.0]
     gyro_bias: [0.0, 0.0, 0.0]
+    gyro_interval: ending
+    accel_lowpass_time: 1.0
     batista:
       gravity_process_noise: 0.01
-      bias_process_noise: 1.0e-08
-      accel_noise: 1.0
+      bias_process_noise: 1.0e-06
+      accel_noise: 0.1
       initial_gravity_variance: 1.0
-      initial_bias_variance: 0.0001
+      initial_bias_variance: 0.01

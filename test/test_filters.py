@@ -9,6 +9,7 @@ from uav_attitude_est.core import design
 from uav_attitude_est.core.frames import vectors_in_frame
 from uav_attitude_est.core.inclinometer import roll_pitch_from_accel
 from uav_attitude_est.core.modes import seed_filter_params
+from uav_attitude_est.core.params import SEED_FILTER_COMMON
 from uav_attitude_est.core.params import STANDARD_GRAVITY as GRAVITY
 from uav_attitude_est.core.rotations import inclination_error, roll_pitch_from_quaternion, tilt_quaternion
 from uav_attitude_est.sim.rotating_body import rotating_body
@@ -101,6 +102,7 @@ def test_augmented_on_the_seeds_linear_simulations(shape):
         measurement_noise=(1, 1),
         initial_angle_variance=1.0,
         initial_bias_variance=1.0,
+        **SEED_FILTER_COMMON,  # the seed's filter: issue 8's choices off
     )
     late = t >= 20.0
     angle_error = np.angle(np.exp(1j * (est.roll - roll)))

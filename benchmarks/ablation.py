@@ -1,0 +1,69 @@
+"""Ablation of issue 8's choices: each one's effect on every dataset, for every mode.
+
+Run by hand (needs ../shared/datasets):
+    python benchmarks/ablation.py [--datasets ../shared/datasets]
+For each mode, the mean RMS inclination error (deg, as in benchmarks/accuracy.py) per dataset of:
+the seed's filter (every choice off, `modes.seed_filter_params`), the seed's filter with one choice
+on, the package defaults (every choice on), and the defaults with one choice off. The choices:
+- `gyro_interval`: 'ending' (sample k covers (t_{k-1}, t_k]) against 'trapezoid';
+- `accel_lowpass_time`: the accelerometer low-passed in an inertial frame for 1 s (its first second
+  the mean of the samples so far: the start from the first samples) against the raw reading;
+- noise defaults: the mode's new noise and initial-bias values against its former ones.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+
+import numpy as np
+from accuracy import DEFAULT_DATASETS, inclination_rmse_deg, load_datasets
+
+from uav_attitude_est import MODES, estimate
+from uav_attitude_est.core.modes import seed_filter_params
+from uav_attitude_est.core.params import SEED_FILTER_COMMON
+
+CHOICES = ("gyro_interval", "accel_lowpass_time", "noise defaults")
+
+
+def _off(mode: str, choice: str) -> dict[str, object]:
+    """The parameter values that switch `choice` off."""
+    seed = seed_filter_params(mode)
+    if choice == "noise defaults":
+        return {k: v for k, v in seed.items() if k not in SEED_FILTER_COMMON}
+    return {choice: seed[choice]}
+
+
+def variants(mode: str) -> list[tuple[str, dict[str, object]]]:
+    seed = seed_filter_params(mode)
+    rows = [("seed's filter (all off)", seed)]
+    for choice in CHOICES:
+        on = {k: v for k, v in seed.items() if k not in _off(mode, choice)}
+        rows.append((f"  only {choice} on", on))
+    rows.append(("defaults (all on)", {}))
+    rows += [(f"  {choice} off", _off(mode, choice)) for choice in CHOICES]
+    return rows
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--datasets", type=type(DEFAULT_DATASETS), default=DEFAULT_DATASETS)
+    args = parser.parse_args()
+    datasets = load_datasets(args.datasets)
+    for mode in MODES:
+        print(f"\n{mode}: mean RMS inclination error (deg)")
+        print(f"{'':30s}" + "".join(f"{name:>9s}" for name in datasets))
+        for label, params in variants(mode):
+
+            def error(r, params=params, mode=mode):
+                imu = r.imu
+                return inclination_rmse_deg(estimate(imu.t, imu.gyro, imu.accel, mode=mode, **params).quaternion, r)
+
+            means = [np.mean([error(r) for r in recs]) for recs in datasets.values()]
+            print(f"{label:30s}" + "".join(f"{m:9.3f}" for m in means), flush=True)
+    print("\ncommand: python " + " ".join(shlex.quote(a) for a in sys.argv))
+
+
+if __name__ == "__main__":
+    main()

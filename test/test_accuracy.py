@@ -1,0 +1,83 @@
+"""Accuracy of the default filters (issue 8): a large gyro bias learnt in hover with translational
+bursts, and causality (an estimate never depends on later samples)."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from uav_attitude_est import MODES, estimate
+from uav_attitude_est.core.inclinometer import roll_pitch_from_accel
+from uav_attitude_est.core.modes import seed_filter_params
+from uav_attitude_est.core.rotations import inclination_error, tilt_quaternion
+from uav_attitude_est.sim.experiments import SENSORS_C
+
+GRAVITY = 9.80665
+RATE = 100.0  # Hz
+
+
+def hover_with_bursts(gyro_bias, seed: int, duration: float = 60.0, burst: float = 1.0):
+    """Hover (FLU IMU): a slow 3 deg tilt oscillation, yawing at 0.2 rad/s; every 6 s a horizontal
+    translational burst (1 s at `burst` m/s^2, 1 s at -burst, attitude unchanged: the worst case for
+    an accelerometer, whose angle is then off by about 6 deg); the seed's Experiment C sensor noise
+    (hover, section 1.3) and a constant gyro bias. The gyro outputs the mean rate over the interval
+    ending at each stamp, as MEMS IMUs do. Returns t, gyro, accel, true IMU-to-world quaternions."""
+    t = np.arange(int(duration * RATE)) / RATE
+    roll = math.radians(3.0) * np.sin(2 * np.pi * t / 7.0)
+    pitch = math.radians(3.0) * np.sin(2 * np.pi * t / 11.0 + 1.0)
+    attitude = Rotation.from_euler("ZYX", np.stack([0.2 * t, pitch, roll], axis=-1))
+    mean_rate = (attitude[:-1].inv() * attitude[1:]).as_rotvec() * RATE
+    omega = np.vstack([mean_rate[:1], mean_rate])
+    phase, burst_index = t % 6.0, np.floor(t / 6.0)
+    direction = np.stack([np.cos(1.3 * burst_index), np.sin(1.3 * burst_index), np.zeros_like(t)], axis=-1)
+    push = np.where((phase >= 2.0) & (phase < 3.0), burst, np.where((phase >= 3.0) & (phase < 4.0), -burst, 0.0))
+    linear_acceleration = direction * push[:, None]
+    sensors = SENSORS_C.in_frame("flu")
+    rng = np.random.default_rng(seed)
+    gyro = omega + np.asarray(gyro_bias) + rng.multivariate_normal(np.zeros(3), np.asarray(sensors.gyro_cov), len(t))
+    accel = attitude.inv().apply(linear_acceleration + [0.0, 0.0, GRAVITY])
+    accel += rng.multivariate_normal(np.zeros(3), np.asarray(sensors.accel_cov), len(t))
+    return t, gyro, accel, attitude.as_quat()
+
+
+def _rms_deg(error, where):
+    return float(np.degrees(np.sqrt(np.mean(error[where] ** 2))))
+
+
+@pytest.mark.parametrize("bias_deg", [(5.0, -5.0, 2.0), (5.0, 5.0, 5.0), (-5.0, 5.0, -5.0), (2.0, -3.0, 1.0)])
+def test_batista_learns_a_5_deg_s_gyro_bias_in_hover_with_bursts_within_15_s(bias_deg):
+    # Issue 8: below 1 deg inclination RMSE from 15 s on, after a gyro bias of up to 5 deg/s per
+    # axis. Measured (seeds 0-2): 0.70-0.81 deg with the defaults; the seed's filter (issue 8's
+    # choices off) 5-6 deg; the accelerometer alone 3.2 deg.
+    bias = np.radians(bias_deg)
+    for seed in (0, 1):
+        t, gyro, accel, truth = hover_with_bursts(bias, seed)
+        after_15_s = t >= 15.0
+        est = estimate(t, gyro, accel, mode="batista")
+        error = _rms_deg(inclination_error(est.quaternion, truth), after_15_s)
+        assert error < 1.0, (seed, error)
+        before = estimate(t, gyro, accel, mode="batista", **seed_filter_params("batista"))
+        accel_alone = tilt_quaternion(*roll_pitch_from_accel(accel))
+        assert error < 0.3 * _rms_deg(inclination_error(before.quaternion, truth), after_15_s)
+        assert error < 0.5 * _rms_deg(inclination_error(accel_alone, truth), after_15_s)
+        # the x and y biases are observable in hover (z only through the small tilts)
+        np.testing.assert_allclose(np.degrees(est.gyro_bias[after_15_s, :2].mean(axis=0)), bias_deg[:2], atol=0.5)
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_estimates_are_causal_changing_the_future_leaves_the_past_unchanged(mode):
+    t, gyro, accel, _ = hover_with_bursts(np.radians([2.0, -3.0, 1.0]), seed=4, duration=20.0)
+    cut = len(t) // 2
+    rng = np.random.default_rng(5)
+    other_gyro, other_accel = gyro.copy(), accel.copy()
+    other_gyro[cut:] += rng.normal(0.0, 0.5, other_gyro[cut:].shape)
+    other_accel[cut:] = rng.normal(0.0, 5.0, other_accel[cut:].shape) + [0.0, 0.0, GRAVITY]
+    other_t = t.copy()
+    other_t[cut:] += 0.003 * np.arange(len(t) - cut)  # different later stamps too
+    original = estimate(t, gyro, accel, mode=mode)
+    changed = estimate(other_t, other_gyro, other_accel, mode=mode)
+    for name in ("quaternion", "roll", "pitch", "gyro_bias", "tilt_covariance"):
+        a, b = getattr(original, name), getattr(changed, name)
+        np.testing.assert_array_equal(a[:cut], b[:cut], err_msg=name)  # bit for bit up to the change
+        assert not np.array_equal(a[cut:], b[cut:], equal_nan=True) or name == "gyro_bias" and mode == "scalar"
