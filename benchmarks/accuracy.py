@@ -1,13 +1,15 @@
 """Inclination accuracy on every dataset in ../shared/datasets: every mode beside VQF, Fusion and ahrs.
 
 Run by hand (needs the shared datasets, and the peers: `pip install -r benchmarks/requirements.txt`):
-    python benchmarks/accuracy.py [--datasets ../shared/datasets] [--only broad,dfjimu] [--no-peers]
+    python benchmarks/accuracy.py [--datasets ../shared/datasets] [--only broad,dfjimu] [--no-peers] [--seed-filters]
                                   [--param mode.name=value ...] [--json results.json]
-Prints one table per dataset (BROAD: 6 trials; dfjimu: 9 trials x 2 IMUs; justa: 1 trial) with the
-mean, median and max over its recordings of the RMS inclination error (deg; BROAD's definition,
-heading removed: `rotations.inclination_error`), scored where the reference is finite and, for
-BROAD, inside the trial's `movement` mask; then the command that produced it. Every filter is
-causal except `offline VQF` (a forward-backward reference). Defaults unless `--param` is given.
+Prints one table per dataset (BROAD: 6 trials; dfjimu: 9 trials x 2 IMUs; justa: 1 trial; px4: 3
+flight-controller logs, against the simulator's truth where the log has it, else PX4's own estimate,
+a reference, not truth) with the mean, median and max over its recordings of the RMS inclination
+error (deg; BROAD's definition, heading removed: `rotations.inclination_error`), scored where the
+reference is finite and, for BROAD, inside the trial's `movement` mask; then the command that
+produced it. Every filter is causal except `offline VQF` (a forward-backward reference). Defaults
+unless `--param` is given.
 Peers that are not installed are left out, and said so. Peers need a fixed sample period: on the
 non-uniform justa recording they get its mean period (Fusion and ahrs are given each sample's dt).
 """
@@ -20,16 +22,18 @@ import shlex
 import sys
 import time
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 from uav_attitude_est import MODES, estimate
+from uav_attitude_est.core.modes import seed_filter_params
 from uav_attitude_est.core.rotations import inclination_error
-from uav_attitude_est.data.importers import Recording, broad, dfjimu, justa
+from uav_attitude_est.data.importers import Recording, broad, dfjimu, justa, px4
 
 DEFAULT_DATASETS = Path(__file__).resolve().parents[2] / "shared" / "datasets"
-DATASETS = ("broad", "dfjimu", "justa")
+DATASETS = ("broad", "dfjimu", "justa", "px4")
 # f(recording) -> (N, 4) quaternions x, y, z, w, IMU to a z-up world
 Filter = Callable[[Recording], np.ndarray]
 
@@ -44,32 +48,45 @@ def load_datasets(root: Path, only: tuple[str, ...] = DATASETS) -> dict[str, lis
         found["dfjimu"] = [dfjimu.load(p, sensor=sensor) for p in paths for sensor in (1, 2)]
     if "justa" in only:
         found["justa"] = [justa.load(p) for p in sorted((root / "justa").glob("*.mat"))]
+    if "px4" in only:
+        found["px4"] = [_px4_with_reference(px4.load(p)) for p in sorted((root / "px4").glob("*.ulg"))]
     empty = [name for name, recs in found.items() if not recs]
     if empty:
         raise SystemExit(f"no recordings of {empty} under {root}")
     return found
 
 
-def scored_samples(rec: Recording) -> np.ndarray:
+def _px4_with_reference(rec: Recording) -> Recording:
+    """A PX4 log with a reference at the IMU stamps: the simulator's truth, else PX4's own estimate."""
+    if rec.reference_at_imu() is not None:
+        return rec
+    return replace(rec, own_reference=rec.orientations[px4.ESTIMATE_TOPIC])
+
+
+def scored_samples(rec: Recording, reference: np.ndarray) -> np.ndarray:
     """Where the error counts: a finite reference, inside the movement mask if the dataset has one."""
-    ok = np.all(np.isfinite(rec.imu.reference), axis=1)
+    ok = np.all(np.isfinite(reference), axis=1)
     return ok if rec.movement is None else ok & rec.movement
 
 
 def inclination_rmse_deg(q: np.ndarray, rec: Recording) -> float:
-    scored = scored_samples(rec)
-    return float(np.degrees(np.sqrt(np.mean(inclination_error(q[scored], rec.imu.reference[scored]) ** 2))))
+    reference = rec.reference_at_imu()
+    scored = scored_samples(rec, reference)
+    return float(np.degrees(np.sqrt(np.mean(inclination_error(q[scored], reference[scored]) ** 2))))
 
 
-def our_filters(params: dict[str, dict[str, object]] | None = None) -> dict[str, Filter]:
-    """Every mode through `estimate()`, with the package defaults unless `params[mode]` says otherwise."""
+def our_filters(params: dict[str, dict[str, object]] | None = None, seed_filter: bool = False) -> dict[str, Filter]:
+    """Every mode through `estimate()`, with the package defaults unless `params[mode]` says otherwise;
+    `seed_filter`: also each mode with issue 8's choices off (`modes.seed_filter_params`), as "<mode> (seed)"."""
     params = params or {}
-    return {
-        mode: (
-            lambda rec, m=mode: estimate(rec.imu.t, rec.imu.gyro, rec.imu.accel, mode=m, **params.get(m, {})).quaternion
-        )
-        for mode in MODES
-    }
+
+    def run(mode: str, values: dict[str, object]) -> Filter:
+        return lambda rec: estimate(rec.imu.t, rec.imu.gyro, rec.imu.accel, mode=mode, **values).quaternion
+
+    filters = {mode: run(mode, params.get(mode, {})) for mode in MODES}
+    if seed_filter:
+        filters.update({f"{mode} (seed)": run(mode, seed_filter_params(mode)) for mode in MODES})
+    return filters
 
 
 def _xyzw(q_wxyz: np.ndarray) -> np.ndarray:
@@ -169,10 +186,10 @@ def print_tables(errors: dict[str, dict[str, dict[str, float]]], datasets: dict[
     for dataset, by_filter in errors.items():
         n = len(datasets[dataset])
         print(f"\n{dataset} ({n} recordings): RMS inclination error (deg)")
-        print(f"{'filter':16s}{'mean':>8s}{'median':>8s}{'max':>8s}")
+        print(f"{'filter':18s}{'mean':>8s}{'median':>8s}{'max':>8s}")
         for name, per_recording in by_filter.items():
             s = summary(per_recording)
-            print(f"{name:16s}{s['mean']:8.2f}{s['median']:8.2f}{s['max']:8.2f}")
+            print(f"{name:18s}{s['mean']:8.2f}{s['median']:8.2f}{s['max']:8.2f}")
 
 
 def parse_params(items: list[str]) -> dict[str, dict[str, object]]:
@@ -191,10 +208,11 @@ def main() -> None:
     parser.add_argument("--only", default=",".join(DATASETS), help="comma-separated datasets")
     parser.add_argument("--param", action="append", default=[], help="mode.name=value, e.g. batista.accel_noise=0.1")
     parser.add_argument("--no-peers", action="store_true")
+    parser.add_argument("--seed-filters", action="store_true", help="also every mode with issue 8's choices off")
     parser.add_argument("--json", type=Path, help="write every recording's error here")
     args = parser.parse_args()
     datasets = load_datasets(args.datasets, tuple(args.only.split(",")))
-    filters = our_filters(parse_params(args.param))
+    filters = our_filters(parse_params(args.param), seed_filter=args.seed_filters)
     filters.update({} if args.no_peers else peer_filters())
     errors, seconds = run_all(filters, datasets)
     print_tables(errors, datasets)
