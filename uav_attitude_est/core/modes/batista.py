@@ -34,8 +34,10 @@ from uav_attitude_est.core.params import CommonParams, positive
 # (accel_lowpass_time), Theta = 0.1 (crossover sqrt(Sigma_g/Theta) = 0.32 rad/s; was 1.0 on the raw
 # reading), a bias random walk of 1e-6 rad^2/s^3 (was 1e-8) and P(0) of the bias 1e-2 rad^2/s^2,
 # a 6 deg/s standard deviation (was 1e-4): the best of a grid on every real recording together
-# (BENCHMARKS.md) among the settings that learn a 5 deg/s bias within 15 s in hover with
-# translational bursts (test_accuracy.py).
+# (BENCHMARKS.md) among the settings that learn a 5 deg/s bias in hover with translational bursts
+# with a margin (test_accuracy.py: 0.70-0.81 deg from 15 s on, the goal 1 deg). Measured with a
+# 1.5 s low-pass: P(0) 1e-3 is 0.016 deg better on BROAD and misses the hover goal (1.1-1.5 deg);
+# P(0) 1e-2 is 0.03 deg better on BROAD than the 1 s default but reaches 0.95 deg in hover.
 
 
 @dataclass(frozen=True)
