@@ -13,6 +13,8 @@ from uav_attitude_est.core.modes import seed_filter_params
 from uav_attitude_est.core.rotations import inclination_error, tilt_quaternion
 from uav_attitude_est.sim.experiments import SENSORS_C
 
+pytestmark = pytest.mark.core
+
 GRAVITY = 9.80665
 RATE = 100.0  # Hz
 
