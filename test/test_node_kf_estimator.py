@@ -135,11 +135,12 @@ def test_run_time_parameters(harness, bag):
 
 def test_start_up_answers_at_once_and_queues_samples_until_the_filter_is_ready(harness, bag, monkeypatch):
     """The compiled step is made in a background thread (seconds on a first start): held here until released."""
+    import uav_attitude_est.core.api as api
     import uav_attitude_est.nodes.kf_estimator as kf_estimator
 
     release = threading.Event()
-    real_warm_up = kf_estimator.warm_up
-    monkeypatch.setattr(kf_estimator, "warm_up", lambda mode: (release.wait(30.0), real_warm_up(mode)))
+    real_warm_up = api.warm_up
+    monkeypatch.setattr(api, "warm_up", lambda mode: (release.wait(30.0), real_warm_up(mode)))
     monkeypatch.setattr(kf_estimator, "STARTUP_QUEUE", 150)
     node = harness.add(KfEstimator(context=harness.context, parameter_overrides=RELIABLE_INPUT))
     assert node.get_parameter("mode").value == "batista" and node.describe_parameter("mode").description

@@ -123,3 +123,15 @@ def test_nodes_do_not_need_rosbags_or_matplotlib():
     )
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert result.stdout.strip() == "[]"
+
+
+def test_nodes_do_not_import_the_report_side_of_the_core():
+    """Start-up: scipy.signal (the transfer functions of core/design.py, for the report) costs about as much
+    to import as numba; the nodes need neither at import (numba's compilation runs in kf_estimator's thread)."""
+    code = (
+        "import sys\n"
+        + "".join(f"import {PACKAGE}.nodes.{node}\n" for node in NODES)
+        + "print(sorted(m for m in ('scipy.signal', 'uav_attitude_est.core.design') if m in sys.modules))"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert result.stdout.strip() == "[]"

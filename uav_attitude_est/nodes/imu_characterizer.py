@@ -5,6 +5,7 @@ means and covariances over `window_start <= t <= window_end` (header stamps; rel
 first message, or absolute stamps, by `window_reference`). Services `~/reset` and `~/save`
 (std_srvs/Trigger); `~/save` and shutdown write `output_file`, a params file for kf_estimator
 and inclinometer (characterization.py), and log the summary.
+Its status (window progress, input) goes to /diagnostics once a second.
 """
 
 from __future__ import annotations

@@ -6,6 +6,7 @@ zero yaw; header frame_id the `frame_id` parameter), both with the input's stamp
 `imu_frame`, `accel_bias` (the characterizer's file gives both), `frame_id`, input QoS. Angles
 come from atan2 of the calibrated accelerometer, which does not depend on the gravity magnitude,
 so `gravity` is not a parameter here.
+Its status (input rate, jitter, refused samples) goes to /diagnostics once a second.
 """
 
 from __future__ import annotations

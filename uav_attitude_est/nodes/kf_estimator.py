@@ -3,6 +3,7 @@
 Subscribes `imu/data_raw` (sensor_msgs/Imu); publishes `attitude_est`, `gyro_bias`, `imu/data`
 and `roll_pitch` (kf_handler.OUTPUT_TOPICS). Parameters: kf_handler.SPECS. Noise parameters and
 the mode change at run time (a mode change starts a new filter); QoS parameters are read once.
+Its status goes to /diagnostics once a second (nodes/diagnostics.py).
 
 Start-up: the node, its parameters and its subscription exist at once; the core's compiled step is
 compiled (or loaded from numba's cache) in a background thread. Samples arriving meanwhile are
@@ -25,7 +26,7 @@ import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import Imu
 
-from uav_attitude_est.core.api import warm_up
+from uav_attitude_est.core import api
 from uav_attitude_est.data.topics import IMU_INPUT
 from uav_attitude_est.nodes import cdr
 from uav_attitude_est.nodes.diagnostics import FilterFigures, InputMonitor, KfEstimatorDiagnostics, Status
@@ -73,7 +74,7 @@ class KfEstimator(Node):
         """Background thread: compile the mode's step, then wake the executor (`_on_compiled`)."""
         start = time.perf_counter()
         try:
-            warm_up(mode)
+            api.warm_up(mode)
         except BaseException as exc:  # noqa: BLE001 - handed to the executor thread, raised there
             self._compile_error = exc
         self._compile_seconds = time.perf_counter() - start
@@ -84,13 +85,12 @@ class KfEstimator(Node):
         if self._compile_error is not None:
             raise self._compile_error
         self.handler = KfHandler(self.config)  # a mode set meanwhile compiles at its first sample
-        queued = len(self.queued)
-        while self.queued:
-            self._process(self.queued.popleft())
         self.get_logger().info(
             f"filter ready, mode {self.config.mode!r} ({self._compile_seconds:.1f} s to compile or load); "
-            f"{queued} queued sample(s) processed, {self.dropped_at_start} dropped"
+            f"processing the {len(self.queued)} sample(s) queued meanwhile ({self.dropped_at_start} dropped)"
         )
+        while self.queued:
+            self._process(self.queued.popleft())
 
     def _reconfigure(self, config: KfConfig) -> None:
         self.config = config

@@ -20,7 +20,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uav_attitude_est.core import design
 from uav_attitude_est.core import kinematics as km
 from uav_attitude_est.core.jit import njit
 from uav_attitude_est.core.modes import scalar
@@ -173,6 +172,8 @@ def run_batch(state, scratch, p, t, gyro, accel, out_roll_pitch, out_quaternion,
 
 
 def _complementary_pair(params: AugmentedParams, axis: int) -> tuple[str, dict]:
+    from uav_attitude_est.core import design  # scipy: for the report only, not at a node's start-up
+
     gain = design.augmented_gain(
         params.angle_process_noise[axis], params.bias_process_noise[axis], params.measurement_noise[axis]
     )

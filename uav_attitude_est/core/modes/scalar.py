@@ -22,7 +22,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uav_attitude_est.core import design
 from uav_attitude_est.core import kinematics as km
 from uav_attitude_est.core.jit import njit
 from uav_attitude_est.core.modes.contract import ComplementaryPair, ModeSpec, NoiseStatistics, Sweep
@@ -183,6 +182,8 @@ def noise_parameters(stats: NoiseStatistics) -> dict[str, object]:
 
 
 def _complementary_pair(params: ScalarParams, axis: int) -> tuple[str, dict]:
+    from uav_attitude_est.core import design  # scipy: for the report only, not at a node's start-up
+
     gain = design.scalar_gain(params.angle_process_noise[axis], params.measurement_noise[axis])
     return f"L = {gain:.3g}", design.scalar_transfer_functions(gain)
 
