@@ -213,7 +213,9 @@ def test_node_publishes_its_status_at_1_hz_and_an_error_when_the_input_stops(bag
         def statuses():
             return [s for m in h.received["/diagnostics"] for s in m.status if s.name == status_name]
 
-        assert h.spin_until(lambda: any(s.level == b"\x02" for s in statuses()), INPUT_TIMEOUT + 4.0)
+        assert h.spin_until(lambda: any(s.level == b"\x02" for s in statuses()), INPUT_TIMEOUT + 4.0), [
+            (s.level, s.message) for s in statuses()
+        ]
         while_fed = [{v.key: v.value for v in s.values} for s in statuses()[:fed]]
         running = [v for v in while_fed if v["samples received"] != "0"]
         assert running and statuses()[fed - 1].hardware_id == "imu_link", [s.message for s in statuses()]

@@ -114,9 +114,10 @@ def still_imu(n: int, rate: float = 100.0, seed: int = 0):
     return messages
 
 
-def _feed(probe, messages, period: float = 0.005) -> None:
-    """Publish at a steady pace once the launched node has subscribed (it takes best-effort, depth 5)."""
-    assert probe.spin_until(lambda: probe.test_publisher.get_subscription_count() >= 1, 30.0), "nobody subscribed"
+def _feed(probe, messages, period: float = 0.005, subscribers: int = 1) -> None:
+    """Publish at a steady pace once the launched nodes have subscribed (they take best-effort, depth 5)."""
+    subscribed = probe.spin_until(lambda: probe.test_publisher.get_subscription_count() >= subscribers, 30.0)
+    assert subscribed, "the launched nodes did not subscribe"
     for msg in messages:
         probe.test_publisher.publish(msg)
         probe.executor.spin_once(timeout_sec=0.0)
@@ -179,7 +180,9 @@ def test_estimator_launch_mode_argument_loads_its_config(env, install, probe, ki
         config = install / PACKAGE / "share" / PACKAGE / "config" / "kf_estimator_augmented.yaml"
         cmdline = _node_cmdline(launch, "kf_estimator")
         assert cmdline[cmdline.index("--params-file") + 1] == str(config)
-        _feed(probe, still_imu(50))
+        outputs = ("/attitude_est", "/inclinometer/roll_pitch")
+        assert probe.spin_until(lambda: all(probe.probe.count_publishers(t) >= 1 for t in outputs), 30.0)
+        _feed(probe, still_imu(200), subscribers=2)
         assert probe.spin_until(
             lambda: len(probe.received["/attitude_est"]) > 0 and len(probe.received["/inclinometer/roll_pitch"]) > 0
         ), "no estimate from the launched nodes"
