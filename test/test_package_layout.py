@@ -114,24 +114,23 @@ def test_launch_files_parse_and_name_real_executables_and_files(name):
     assert namespace["generate_launch_description"]().entities
 
 
-def test_nodes_do_not_need_rosbags_or_matplotlib():
-    """rosbags has no rosdep key (README): only the bag tools may import it."""
+def _imported_by_the_nodes(modules: tuple[str, ...]) -> list[str]:
+    """Which of `modules` importing the three node modules pulls in (a fresh interpreter)."""
     code = (
         "import sys\n"
         + "".join(f"import {PACKAGE}.nodes.{node}\n" for node in NODES)
-        + "print(sorted(m for m in ('rosbags', 'matplotlib') if m in sys.modules))"
+        + f"print(sorted(m for m in {modules!r} if m in sys.modules))"
     )
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert result.stdout.strip() == "[]"
+    return ast.literal_eval(result.stdout)
+
+
+def test_nodes_do_not_need_rosbags_or_matplotlib():
+    """rosbags has no rosdep key (README): only the bag tools may import it."""
+    assert _imported_by_the_nodes(("rosbags", "matplotlib")) == []
 
 
 def test_nodes_do_not_import_the_report_side_of_the_core():
-    """Start-up: scipy.signal (the transfer functions of core/design.py, for the report) costs about as much
-    to import as numba; the nodes need neither at import (numba's compilation runs in kf_estimator's thread)."""
-    code = (
-        "import sys\n"
-        + "".join(f"import {PACKAGE}.nodes.{node}\n" for node in NODES)
-        + "print(sorted(m for m in ('scipy.signal', 'uav_attitude_est.core.design') if m in sys.modules))"
-    )
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert result.stdout.strip() == "[]"
+    """Start-up: scipy.signal (the transfer functions of core/design.py, for the report) doubled the CPU
+    time to a constructed node (1.25 s instead of 0.55 s); the nodes do not need it."""
+    assert _imported_by_the_nodes(("scipy.signal", "uav_attitude_est.core.design")) == []
