@@ -58,8 +58,10 @@ def _play(env, bag: Path) -> None:
     assert result.returncode == 0, result.stdout + result.stderr
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture
 def kf_estimator(env):
+    """Per test: a kf_estimator left running would also subscribe the bag's topic, and `play --wait-for`
+    could start on its subscription instead of the next test's node."""
     node = _run(env, "kf_estimator", "-p", "mode:=batista", *LOSSLESS)
     node.wait_for_line("filter ready, mode 'batista'", 120.0)
     yield node
@@ -101,8 +103,8 @@ def test_topic_hz_and_echo_once_equal_the_replay_of_the_same_input(env, kf_estim
     rates = [float(r) for r in re.findall(r"average rate: ([\d.]+)", hz.output)]
     assert rates, hz.output
     # play keeps the recorded 100 Hz when it can: never much faster; on a loaded shared machine it
-    # stalls now and then (gaps of 0.5 s seen), which lowers the average (60 Hz seen under a load of 10)
-    assert 50.0 <= rates[-1] <= 110.0, hz.output
+    # stalls now and then (gaps of 1 s seen), which lowers the average (45-60 Hz seen under a load of 10)
+    assert 20.0 <= rates[-1] <= 110.0, hz.output
     echoed = yaml.safe_load(echo.output.split("---")[0])
     stamp = echoed["header"]["stamp"]
     replayed = tmp_path / "replayed"
