@@ -19,4 +19,4 @@ kf_estimator:
       measurement_noise: [0.0003, 0.0003]
       initial_angle_variance: 0.1
       bias_process_noise: [1.0e-08, 1.0e-08]
-      initial_bias_variance: 0.01
+      initial_bias_variance: 0.0001

@@ -32,6 +32,10 @@ from uav_attitude_est.core.jit import njit
 # Gyro bias output of a mode that does not estimate it (a compile-time constant for numba).
 NOT_ESTIMATED = np.full(3, np.nan)
 
+# An accelerometer reading beyond this (m/s^2, about 100 g, above any MEMS accelerometer's range) is
+# not taken into the accelerometer low-pass (`lowpass_accel`): it would stay in it for many time constants.
+IMPLAUSIBLE_ACCEL = 1000.0
+
 # Below this rotation angle (rad) over one step, series replace the closed forms (no 0/0).
 _SMALL_ANGLE = 1e-4
 
@@ -254,6 +258,9 @@ def lowpass_accel(state, scratch, p, rate, dt):
     rotate_gravity(rate, dt, lowpass, lowpass)
     state.lowpass_elapsed += dt
     weight = max(dt / state.lowpass_elapsed, 1.0 - math.exp(-dt / time_constant))
+    a = scratch.a_now
+    if a[0] * a[0] + a[1] * a[1] + a[2] * a[2] > IMPLAUSIBLE_ACCEL * IMPLAUSIBLE_ACCEL:
+        weight = 0.0  # garbage, not a measurement: the low-pass would remember it for many T
     for i in range(3):
         lowpass[i] += weight * (scratch.a_now[i] - lowpass[i])
         scratch.a_measured[i] = lowpass[i]

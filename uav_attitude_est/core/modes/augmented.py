@@ -33,16 +33,17 @@ class AugmentedParams(scalar.ScalarParams):
     parameters and those of the bias state."""
 
     # Default tuning (issue 8), the best of a grid on every real recording together with the
-    # accelerometer low-pass of 1 s (BENCHMARKS.md): R = 3e-4 (was 1e-3); P(0)[1,1] = 1e-2, a
-    # 6 deg/s standard deviation (was 1e-4, 0.6 deg/s), so that uncalibrated MEMS biases of
-    # several deg/s are learnt in seconds rather than minutes.
+    # accelerometer low-pass of 1 s (BENCHMARKS.md): R = 3e-4 (was 1e-3). P(0)[1,1] stays 1e-4: with
+    # 1e-2 (0.03 deg better on the recordings) a restart in motion takes more than 5 s to settle
+    # (test_bad_samples: 1.3 deg mean 5-20 s after it, against 0.18 deg), the per-axis model
+    # mistaking the turning for bias.
     measurement_noise: tuple[float, float] = positive(
         "rad^2*s", "R: intensity of the inclinometer angle noise, [roll, pitch]", (3e-4, 3e-4), length=2
     )
     bias_process_noise: tuple[float, float] = positive(
         "rad^2/s^3", "Q[1,1]: intensity of the gyro bias random walk, [roll (x), pitch (y)]", (1e-8, 1e-8), length=2
     )
-    initial_bias_variance: float = positive("rad^2/s^2", "P(0)[1,1]: variance of the initial gyro bias", 1e-2)
+    initial_bias_variance: float = positive("rad^2/s^2", "P(0)[1,1]: variance of the initial gyro bias", 1e-4)
 
 
 STATE = km.record_dtype(
@@ -216,5 +217,5 @@ SPEC = ModeSpec(
     colour="tab:orange",
     complementary_pair=ComplementaryPair("(18)", "14", _complementary_pair),
     sweep=Sweep("R, with Q fixed", "18-19, 24-25", _r_variants),
-    seed_filter=(("measurement_noise", (1e-3, 1e-3)), ("initial_bias_variance", 1e-4)),
+    seed_filter=(("measurement_noise", (1e-3, 1e-3)),),
 )
