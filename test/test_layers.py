@@ -1,8 +1,10 @@
 """The layers of the package import only what their `__init__` allows (DESIGN: core / data / sim /
 analysis / nodes / tools, each importing only the layers below it).
 
-Each layer's modules are imported in a fresh interpreter, and what that pulled into `sys.modules` is
-checked: a forbidden import anywhere below a module (also an indirect one) fails the test.
+A layer's modules (subpackages included) are imported one after another in a fresh interpreter, and what
+each import adds to `sys.modules` is checked: a forbidden import anywhere below a module (also an indirect
+one) fails the test and names the module that first pulled it in. One interpreter per layer, not per
+module: numba alone takes a second to import.
 """
 
 from __future__ import annotations
@@ -28,19 +30,25 @@ RULES = {
 }
 
 PROBE = """
-import importlib, json, pkgutil, sys
-importlib.import_module(sys.argv[1])
-print(json.dumps(sorted(sys.modules)))
+import importlib, json, sys
+added = {}
+for module in sys.argv[1:]:
+    before = set(sys.modules)
+    importlib.import_module(module)
+    added[module] = sorted(set(sys.modules) - before)
+print(json.dumps(added))
 """
 
 
 def modules_of(layer: str) -> list[str]:
-    return [f"uav_attitude_est.{layer}.{m.name}" for m in pkgutil.iter_modules([str(PACKAGE_DIR / layer)])]
+    package = f"uav_attitude_est.{layer}"
+    return [m.name for m in pkgutil.walk_packages([str(PACKAGE_DIR / layer)], prefix=f"{package}.")]
 
 
-def imported_by(module: str) -> list[str]:
-    out = subprocess.run([sys.executable, "-c", PROBE, module], capture_output=True, text=True, check=True).stdout
-    return json.loads(out)
+def imports_by_module(modules: list[str]) -> dict[str, list[str]]:
+    """What importing each module added to sys.modules, the modules imported in order in one interpreter."""
+    probe = [sys.executable, "-c", PROBE, *modules]
+    return json.loads(subprocess.run(probe, capture_output=True, text=True, check=True).stdout)
 
 
 # the nodes need rclpy to be imported at all: that case is a `ros` test, the others `core`
@@ -50,8 +58,7 @@ def imported_by(module: str) -> list[str]:
 )
 def test_a_layer_imports_only_what_it_may(layer: str) -> None:
     allowed_layers, forbidden_packages = RULES[layer]
-    for module in modules_of(layer):
-        loaded = imported_by(module)
+    for module, loaded in imports_by_module(modules_of(layer)).items():
         top = {name.split(".")[0] for name in loaded}
         assert not top & set(forbidden_packages), f"{module} imports {sorted(top & set(forbidden_packages))}"
         layers = {name.split(".")[1] for name in loaded if name.startswith("uav_attitude_est.")}
