@@ -72,7 +72,8 @@ def live(bag, tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def live_bundled(tmp_path_factory):
-    return play_into_live_node(BUNDLED_BAG, tmp_path_factory.mktemp("e2e_bundled") / "recorded", rate=8.0)
+    # 400 IMU samples/s: the recorder takes six topics from two publishers; 8x lost a few percent on a loaded machine
+    return play_into_live_node(BUNDLED_BAG, tmp_path_factory.mktemp("e2e_bundled") / "recorded", rate=4.0)
 
 
 def test_recorded_outputs_and_error_against_ground_truth(bag, live):
