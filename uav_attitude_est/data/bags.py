@@ -337,7 +337,8 @@ def _qos(history: int, depth: int, reliability: int, durability: int = 2) -> Qos
 
 # rclpy's qos_profile_sensor_data, what IMU drivers offer (best effort, keep last 5, volatile).
 SENSOR_QOS = _qos(QosHistory.KEEP_LAST, 5, QosReliability.BEST_EFFORT)
-# A default rclpy publisher with depth 10 (reliable, keep last 10, volatile): the nodes' outputs.
+# rclpy's default publisher profile (reliable, keep last 10, volatile), stored for topics such as the nodes'
+# outputs (which keep 1000 samples: history depth is not part of QoS matching, reliability is).
 RELIABLE_QOS = _qos(QosHistory.KEEP_LAST, 10, QosReliability.RELIABLE)
 
 
