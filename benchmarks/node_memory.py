@@ -27,7 +27,7 @@ import time
 from pathlib import Path
 
 from node_peers import FAULTS
-from node_throughput import HERE, Proc
+from node_throughput import HERE, Proc, RawProbe
 
 RATE = 1000.0
 SAMPLE_PERIOD = 10.0  # s
@@ -52,27 +52,18 @@ COUNTER_OF_FAULT = {
 assert set(COUNTER_OF_FAULT) == set(FAULTS)
 
 
-class Counter:
+class Counter(RawProbe):
     """Raw subscriptions to the node's outputs, counting messages per topic; its last /diagnostics."""
 
     def __init__(self, topics: dict[str, type]) -> None:
-        import rclpy
         from diagnostic_msgs.msg import DiagnosticArray
-        from rclpy.executors import SingleThreadedExecutor
-        from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-        rclpy.init()
-        self.node = rclpy.create_node("bench_counter")
-        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50_000, reliability=ReliabilityPolicy.RELIABLE)
+        super().__init__("bench_counter")
         self.counts = dict.fromkeys(topics, 0)
-        self.subscriptions = {
-            topic: self.node.create_subscription(msg_type, topic, self._counter(topic), qos, raw=True)
-            for topic, msg_type in topics.items()
-        }
+        for topic, msg_type in topics.items():
+            self.subscribe(topic, msg_type, topic, self._counter(topic))
         self.diagnostics: dict[str, str] = {}
         self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics, 10)
-        self.executor = SingleThreadedExecutor()
-        self.executor.add_node(self.node)
 
     def _on_diagnostics(self, msg) -> None:
         for status in msg.status:
@@ -81,26 +72,9 @@ class Counter:
 
     def _counter(self, topic: str):
         def on_message(_: bytes) -> None:
-            self.counts[topic] += 1
-            sub = self.subscriptions[topic]
-            with sub.handle:  # drain: one executor wake-up for what is queued
-                while sub.handle.take_message(sub.msg_type, True) is not None:
-                    self.counts[topic] += 1
+            self.counts[topic] += 1 + sum(1 for _ in self.drain(topic))
 
         return on_message
-
-    def spin(self, seconds: float) -> None:
-        end = time.monotonic() + seconds
-        while time.monotonic() < end:
-            self.executor.spin_once(timeout_sec=0.02)
-
-    def wait_matched(self) -> None:
-        """Until every output subscription has matched the node's publisher (none of the first is lost)."""
-        deadline = time.monotonic() + 30.0
-        while not all(s.get_publisher_count() >= 1 for s in self.subscriptions.values()):
-            if time.monotonic() > deadline:
-                sys.exit("the node's publishers were not matched")
-            self.spin(0.05)
 
 
 def soak(injected: dict[str, int], sent: int, counter: Counter) -> None:

@@ -75,41 +75,32 @@ def targets(modes: list[str]) -> dict[str, list[str]]:
     return out
 
 
-class Receiver:
-    """Raw subscriptions to every node's attitude_est; (time received, stamp) in ns per message."""
+class RawProbe:
+    """A node of this process with deep, reliable, raw subscriptions, spun by hand (the measuring side)."""
 
-    def __init__(self, names: list[str]) -> None:
+    def __init__(self, node_name: str) -> None:
         import rclpy
-        from geometry_msgs.msg import QuaternionStamped
         from rclpy.executors import SingleThreadedExecutor
-        from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
         rclpy.init()
-        self.node = rclpy.create_node("bench_receiver")
-        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50_000, reliability=ReliabilityPolicy.RELIABLE)
-        self.received: dict[str, list[tuple[int, bytes]]] = {name: [] for name in names}
-        self.subscriptions = {
-            name: self.node.create_subscription(
-                QuaternionStamped, f"/{name}/attitude_est", self._sink(name), qos, raw=True
-            )
-            for name in names
-        }
+        self.node = rclpy.create_node(node_name)
+        self.subscriptions: dict = {}
         self.executor = SingleThreadedExecutor()
         self.executor.add_node(self.node)
 
-    def _sink(self, name: str):
-        out = self.received[name]
+    def subscribe(self, key: str, msg_type: type, topic: str, callback) -> None:
+        from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-        def on_message(data: bytes) -> None:
-            out.append((time.time_ns(), data[4:12]))
-            # drain what else is waiting (one executor wake-up for many messages: this process must
-            # stay faster than the nodes it measures)
-            sub = self.subscriptions[name]
-            with sub.handle:
-                while (taken := sub.handle.take_message(sub.msg_type, True)) is not None:
-                    out.append((time.time_ns(), taken[0][4:12]))
+        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50_000, reliability=ReliabilityPolicy.RELIABLE)
+        self.subscriptions[key] = self.node.create_subscription(msg_type, topic, callback, qos, raw=True)
 
-        return on_message
+    def drain(self, key: str):
+        """The messages already queued behind the one being handled (one executor wake-up for many:
+        this process must stay faster than the nodes it measures)."""
+        sub = self.subscriptions[key]
+        with sub.handle:
+            while (taken := sub.handle.take_message(sub.msg_type, True)) is not None:
+                yield taken[0]
 
     def spin(self, seconds: float) -> None:
         end = time.monotonic() + seconds
@@ -117,11 +108,33 @@ class Receiver:
             self.executor.spin_once(timeout_sec=0.02)
 
     def wait_matched(self) -> None:
+        """Until every subscription has matched its publisher (none of the first messages is lost)."""
         deadline = time.monotonic() + 30.0
         while not all(s.get_publisher_count() >= 1 for s in self.subscriptions.values()):
             if time.monotonic() > deadline:
-                sys.exit("the nodes' attitude_est publishers were not matched")
+                sys.exit(f"{self.node.get_name()}: the publishers of {sorted(self.subscriptions)} were not matched")
             self.spin(0.05)
+
+
+class Receiver(RawProbe):
+    """Raw subscriptions to every node's attitude_est; (time received, stamp) in ns per message."""
+
+    def __init__(self, names: list[str]) -> None:
+        from geometry_msgs.msg import QuaternionStamped
+
+        super().__init__("bench_receiver")
+        self.received: dict[str, list[tuple[int, bytes]]] = {name: [] for name in names}
+        for name in names:
+            self.subscribe(name, QuaternionStamped, f"/{name}/attitude_est", self._sink(name))
+
+    def _sink(self, name: str):
+        out = self.received[name]
+
+        def on_message(data: bytes) -> None:
+            out.append((time.time_ns(), data[4:12]))
+            out.extend((time.time_ns(), taken[4:12]) for taken in self.drain(name))
+
+        return on_message
 
     def settle(self, name: str, quiet: float = 0.5, timeout: float = 30.0) -> None:
         """Spin until nothing has arrived from `name` for `quiet` s (a backlog drained), then forget it."""
