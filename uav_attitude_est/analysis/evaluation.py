@@ -67,6 +67,18 @@ class AttitudeErrors:
         return asdict(self)
 
 
+def _scored_reference(
+    t_ref: NDArray[np.float64], q_ref: NDArray[np.float64], score_mask: NDArray[np.bool_] | None
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
+    """The reference as float arrays and which of its samples count: finite and inside `score_mask`."""
+    t_ref = np.asarray(t_ref, dtype=float)
+    q_ref = np.asarray(q_ref, dtype=float)
+    keep = np.all(np.isfinite(q_ref), axis=1)
+    if score_mask is not None:
+        keep &= np.asarray(score_mask, dtype=bool)
+    return t_ref, q_ref, keep
+
+
 def pair_by_stamp(
     t_est: NDArray[np.float64],
     q_est: NDArray[np.float64],
@@ -77,11 +89,7 @@ def pair_by_stamp(
 ) -> Pairs:
     """Pair each estimate with the nearest reference stamp within `tolerance`; drop non-finite references
     and references where `score_mask` (aligned with `t_ref`) is False."""
-    t_ref = np.asarray(t_ref, dtype=float)
-    q_ref = np.asarray(q_ref, dtype=float)
-    keep_ref = np.all(np.isfinite(q_ref), axis=1)
-    if score_mask is not None:
-        keep_ref &= np.asarray(score_mask, dtype=bool)
+    t_ref, q_ref, keep_ref = _scored_reference(t_ref, q_ref, score_mask)
     t_ref, q_ref = t_ref[keep_ref], q_ref[keep_ref]
     t_est = np.asarray(t_est, dtype=float)
     q_est = np.asarray(q_est, dtype=float)
@@ -106,11 +114,7 @@ def pair_by_interpolation(
 ) -> Pairs:
     """Pair each scored reference sample with the estimate slerped at its stamp (module docstring);
     `Pairs.t` are then the reference stamps."""
-    t_ref = np.asarray(t_ref, dtype=float)
-    q_ref = np.asarray(q_ref, dtype=float)
-    keep_ref = np.all(np.isfinite(q_ref), axis=1)
-    if score_mask is not None:
-        keep_ref &= np.asarray(score_mask, dtype=bool)
+    t_ref, q_ref, keep_ref = _scored_reference(t_ref, q_ref, score_mask)
     t_est = np.asarray(t_est, dtype=float)
     q_est = np.asarray(q_est, dtype=float)
     ok_est = np.all(np.isfinite(q_est), axis=1)
