@@ -128,6 +128,22 @@ def pair_by_interpolation(
     return Pairs(t_ref[keep], q_at, q_ref[keep])
 
 
+def pair_estimate(
+    t_est: NDArray[np.float64],
+    q_est: NDArray[np.float64],
+    t_ref: NDArray[np.float64],
+    q_ref: NDArray[np.float64],
+    interpolate: bool,
+    score_mask: NDArray[np.bool_] | None = None,
+    tolerance: float = DEFAULT_TOLERANCE,
+    max_gap: float = DEFAULT_MAX_GAP,
+) -> Pairs:
+    """`pair_by_interpolation` if `interpolate` (a reference at its own stamps), else `pair_by_stamp`."""
+    if interpolate:
+        return pair_by_interpolation(t_est, q_est, t_ref, q_ref, max_gap, score_mask)
+    return pair_by_stamp(t_est, q_est, t_ref, q_ref, tolerance, score_mask)
+
+
 def tilt_offset(q_est: NDArray[np.float64], q_ref: NDArray[np.float64], prior: float = 1e-6) -> NDArray[np.float64]:
     """The constant IMU-frame rotation O (scalar-last quaternion) with `q_est ~ q_ref * O` (module docstring)."""
     u_est = rotate_to_imu(q_est, [0.0, 0.0, 1.0])
@@ -239,10 +255,15 @@ def format_table(rows: list[AttitudeErrors]) -> str:
                 f"{r.offset_pitch:.3f}" if r.offset_pitch is not None else "-",
             ]
         body.append(cells)
-    widths = [max(len(row[i]) for row in [head, *body]) for i in range(len(head))]
+    return text_table(head, body) + "\n(errors in degrees)"
+
+
+def text_table(head: list[str], rows: list[list[str]]) -> str:
+    """Plain-text columns: the first left-aligned, the others right-aligned, a rule under the head."""
+    widths = [max(len(row[i]) for row in [head, *rows]) for i in range(len(head))]
     lines = [
         "  ".join(c.ljust(w) if i == 0 else c.rjust(w) for i, (c, w) in enumerate(zip(row, widths, strict=True)))
-        for row in [head, *body]
+        for row in [head, *rows]
     ]
     lines.insert(1, "  ".join("-" * w for w in widths))
-    return "\n".join(lines) + "\n(errors in degrees)"
+    return "\n".join(lines)

@@ -7,6 +7,7 @@ configured accelerometer bias), as a baseline.
 from __future__ import annotations
 
 import argparse
+import contextlib
 from typing import Any
 
 import numpy as np
@@ -35,12 +36,18 @@ def add_param_argument(parser: argparse.ArgumentParser) -> None:
 
 
 def parse_param(text: str) -> tuple[str, Any]:
-    """`name=value` with a YAML value (`accel_bias=[0.1, 0, 0]`, `measurement_noise=[1e-3,1e-3]`)."""
+    """`name=value` with a YAML value (`accel_bias=[0.1, 0, 0]`, `measurement_noise=[1e-3,1e-3]`,
+    `accel_noise=1e-4`)."""
     if "=" not in text:
         raise ValueError(f"parameter {text!r}: expected name=value")
     name, value = text.split("=", 1)
     parsed = yaml.safe_load(value)
-    return name.strip(), [float(v) for v in parsed] if isinstance(parsed, list) else parsed
+    if isinstance(parsed, list):
+        return name.strip(), [float(v) for v in parsed]
+    if isinstance(parsed, str):  # YAML 1.1 reads `1e-4` (no dot) as a string: a number is meant
+        with contextlib.suppress(ValueError):
+            return name.strip(), float(parsed)
+    return name.strip(), parsed
 
 
 def params_for(mode: str, params: dict[str, Any]) -> dict[str, Any]:

@@ -21,6 +21,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "import": ("import_data", "convert real recordings (BROAD, dfjimu, justa, PX4 ULog, EuRoC) to bags"),
     "evaluate": ("evaluate", "compare estimate topics of a bag with its reference orientation"),
     "report": ("report", "the seed report's figures (PNG) and one HTML page from a bag"),
+    "tune": ("tune", "fit a mode's noise parameters to bags with a reference; write a kf_estimator params file"),
 }
 
 

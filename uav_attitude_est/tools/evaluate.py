@@ -17,8 +17,7 @@ from uav_attitude_est.analysis.evaluation import (
     DEFAULT_TOLERANCE,
     attitude_errors,
     format_table,
-    pair_by_interpolation,
-    pair_by_stamp,
+    pair_estimate,
 )
 from uav_attitude_est.analysis.runs import RUNNABLE, add_param_argument, parse_param, run_mode
 from uav_attitude_est.data.bags import QUATERNION_STAMPED, BagError, read_imu, read_quaternions, topic_types
@@ -158,10 +157,7 @@ def run(args: argparse.Namespace) -> int:
     rows = []
     interpolate = interpolates(description, reference_topic, args.pairing)
     for name, (t_est, q_est) in estimates.items():
-        if interpolate:
-            pairs = pair_by_interpolation(t_est, q_est, t_ref, q_ref, args.max_gap, mask)
-        else:
-            pairs = pair_by_stamp(t_est, q_est, t_ref, q_ref, args.tolerance, mask)
+        pairs = pair_estimate(t_est, q_est, t_ref, q_ref, interpolate, mask, args.tolerance, args.max_gap)
         if len(pairs.t) == 0:
             how = f"interpolated within {args.max_gap:g} s" if interpolate else f"within {args.tolerance:g} s"
             print(f"evaluate: {name}: no sample {how} of a scored reference stamp", file=sys.stderr)

@@ -1,0 +1,190 @@
+"""`tune`: fitting a mode's noise parameters to bags with a reference, and the params file it writes."""
+
+import contextlib
+import io
+import json
+import warnings
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from uav_attitude_est import estimate
+from uav_attitude_est.analysis import tuning
+from uav_attitude_est.analysis.evaluation import attitude_errors, pair_by_stamp
+from uav_attitude_est.data.bags import read_imu, read_quaternions
+from uav_attitude_est.data.params_files import load_params_file
+from uav_attitude_est.data.topics import REFERENCE_TOPIC
+from uav_attitude_est.tools.cli import main
+
+BAGS = Path(__file__).resolve().parents[1] / "bags"
+# The seed's pitch manoeuvre (Experiment D, simulated with Experiment C's sensor noise): altitude held, so the
+# accelerometer reads the thrust, tilted with the vehicle; a filter that trusts it follows the thrust
+# direction, not gravity. The roll manoeuvre (E) is the same physics about the other axis: held out.
+FIT_BAG, HOLDOUT_BAG = BAGS / "sim_D_flu", BAGS / "sim_E_flu"
+BAD_START = "accel_noise=1e-4"  # 1000 times below the default: the accelerometer trusted through the manoeuvre
+
+
+def tune(capsys, *args: str) -> tuple[int, str, str]:
+    code = main(["tune", *map(str, args)])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@pytest.fixture(scope="module")
+def tuned(tmp_path_factory) -> tuple[dict, Path]:
+    """One fit from the bad start (the JSON report and the params file), shared by the tests below."""
+    out = tmp_path_factory.mktemp("tune") / "tuned.yaml"
+    stdout = io.StringIO()  # capsys is per test: the module's one fit reads its JSON here
+    with contextlib.redirect_stdout(stdout):
+        code = main(
+            ["tune", str(FIT_BAG), "--holdout", str(HOLDOUT_BAG), "--param", BAD_START, "--out", str(out)]
+            + ["--max-evaluations", "40", "--json"]
+        )
+    assert code == 0
+    return json.loads(stdout.getvalue()), out
+
+
+@pytest.mark.core
+def test_the_fit_lowers_the_error_of_a_bad_start_on_the_fitted_and_the_held_out_bag(tuned):
+    report, _ = tuned
+    assert report["fitted"] == ["gravity_process_noise", "bias_process_noise", "accel_noise"]
+    assert report["evaluations"] <= 40
+    fit_row, holdout_row = report["bags"]
+    assert (fit_row["role"], holdout_row["role"]) == ("fit", "holdout")
+    # measured: fitted 5.60 -> 4.05 deg, held out 5.55 -> 4.24 deg (the defaults: 4.52 and 4.43)
+    assert fit_row["tuned"] < 0.8 * fit_row["start"]
+    assert holdout_row["tuned"] < 0.85 * holdout_row["start"]
+    # the start, 1e-4, and the fit's accel_noise moved up by decades (towards trusting the gyro)
+    assert report["start"]["accel_noise"] == 1e-4
+    assert report["tuned"]["accel_noise"] >= 1e-2
+    assert report["mean"]["fit"]["tuned"] == fit_row["tuned"]
+    assert report["mean"]["holdout"]["defaults"] == holdout_row["defaults"]
+
+
+@pytest.mark.core
+def test_the_defaults_column_is_what_evaluate_reports(tuned, capsys):
+    report, _ = tuned
+    assert main(["evaluate", str(FIT_BAG), "--run", "batista", "--json"]) == 0
+    evaluated = json.loads(capsys.readouterr().out)["results"][0]
+    assert report["bags"][0]["defaults"] == evaluated["inclination_rmse"]
+    assert report["bags"][0]["samples"] == evaluated["samples"]
+
+
+@pytest.mark.ros  # the node's parameter code (kf_handler) imports rclpy
+def test_the_params_file_is_accepted_by_the_node_and_reproduces_the_reported_error(tuned):
+    from uav_attitude_est.nodes.kf_handler import SPECS, kf_config
+
+    report, out = tuned
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no unknown parameter either
+        values = load_params_file(out, "kf_estimator", [s.name for s in SPECS])
+    config = kf_config(values)  # what the node and `replay --params-file` do with it
+    assert config.mode == "batista"
+    params = config.params["batista"]
+    for name, value in report["tuned"].items():
+        assert getattr(params, name) == value
+    imu = read_imu(FIT_BAG)
+    t_ref, q_ref = read_quaternions(FIT_BAG, REFERENCE_TOPIC)
+    est = estimate(imu.t, imu.gyro, imu.accel, mode="batista", **asdict(params))
+    errors = attitude_errors("fit", pair_by_stamp(est.t, est.quaternion, t_ref, q_ref), "flu")
+    assert errors.inclination_rmse == pytest.approx(report["bags"][0]["tuned"], rel=1e-12)
+
+
+@pytest.mark.core
+def test_the_table_names_bags_parameters_and_means(tmp_path, capsys):
+    code, out, err = tune(
+        capsys,
+        FIT_BAG,
+        "--holdout",
+        HOLDOUT_BAG,
+        "--params",
+        "accel_noise",
+        "--max-evaluations",
+        "6",
+        "--out",
+        tmp_path / "t.yaml",
+    )
+    assert code == 0, err
+    assert "fitting accel_noise on 1 bag(s) (1 held out)" in out
+    assert "batista.accel_noise" in out
+    assert "mean of the fitted bags" in out and "mean of the held-out bags" in out
+    assert "6 evaluations (limit 6" in out
+    assert out.rstrip().endswith(f"tune: wrote {tmp_path / 't.yaml'}")
+
+
+@pytest.mark.core
+def test_a_bag_without_a_reference_is_refused_in_one_line(tmp_path, capsys):
+    code, out, err = tune(capsys, BAGS / "px4_sample", "--out", tmp_path / "t.yaml")
+    assert code == 1 and out == ""
+    assert err.count("\n") == 1
+    assert "no reference orientation '/ground_truth/orientation'" in err and "autopilot's estimate" in err
+    assert not (tmp_path / "t.yaml").exists()
+
+
+@pytest.mark.core
+def test_an_existing_output_is_refused_unless_forced(tmp_path, capsys):
+    out = tmp_path / "t.yaml"
+    out.write_text("mine\n")
+    code, _, err = tune(capsys, FIT_BAG, "--max-evaluations", "2", "--out", out)
+    assert code == 1 and "exists already (use --force" in err
+    assert out.read_text() == "mine\n"
+    code, _, err = tune(capsys, FIT_BAG, "--max-evaluations", "2", "--out", out, "--force")
+    assert code == 0, err
+    assert "ros__parameters" in out.read_text()
+    assert list(tmp_path.iterdir()) == [out]  # written in place of the old one, no staging left
+
+
+@pytest.mark.core
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--params", "accel_lowpass_time"], "cannot be fitted in mode 'batista'; fittable:"),
+        (["--params", "measurement_noise"], "cannot be fitted in mode 'batista'"),
+        (["--holdout", str(FIT_BAG)], "both fitted and held out"),
+    ],
+)
+def test_wrong_requests_are_refused(tmp_path, capsys, args, message):
+    code, _, err = tune(capsys, FIT_BAG, "--out", tmp_path / "t.yaml", *args)
+    assert code == 1 and message in err
+
+
+@pytest.mark.core
+def test_what_is_fitted_and_where_it_may_go():
+    assert tuning.default_fitted("scalar") == ("angle_process_noise", "measurement_noise")
+    assert tuning.default_fitted("augmented") == ("angle_process_noise", "measurement_noise", "bias_process_noise")
+    assert "initial_bias_variance" in tuning.fittable("batista")  # by --params, not by default
+    assert tuning.check_fitted("batista", ["batista.accel_noise", "accel_noise"]) == ("accel_noise",)
+    assert tuning.log_bounds("batista", "accel_noise", 0.1, 3.0) == (-3.0, 3.0)  # > 0 only: the decades bound
+
+
+@pytest.mark.core
+def test_a_list_parameter_is_scaled_as_a_whole(tmp_path, capsys):
+    code, out, err = tune(
+        capsys,
+        FIT_BAG,
+        "--mode",
+        "scalar",
+        "--param",
+        "measurement_noise=[1e-4,4e-4]",
+        "--params",
+        "measurement_noise",
+        "--max-evaluations",
+        "8",
+        "--out",
+        tmp_path / "s.yaml",
+        "--json",
+    )
+    assert code == 0, err
+    tuned = json.loads(out)["tuned"]["measurement_noise"]
+    assert tuned[1] / tuned[0] == pytest.approx(4.0, rel=1e-3)  # the axes' ratio kept (4 significant digits)
+    assert np.isfinite(tuned).all()
+
+
+@pytest.mark.core
+def test_a_number_without_a_dot_is_a_number_on_the_command_line():
+    from uav_attitude_est.analysis.runs import parse_param
+
+    assert parse_param("accel_noise=1e-4") == ("accel_noise", 1e-4)  # YAML 1.1 alone reads it as a string
+    assert parse_param("imu_frame=frd") == ("imu_frame", "frd")
