@@ -8,8 +8,9 @@ flight-controller logs, against the simulator's truth where the log has it, else
 a reference, not truth) with the mean, median and max over its recordings of the RMS inclination
 error (deg; BROAD's definition, heading removed: `rotations.inclination_error`), scored where the
 reference is finite and, for BROAD, inside the trial's `movement` mask; then the command that
-produced it. Every filter is causal except `offline VQF` (a forward-backward reference). Defaults
-unless `--param` is given.
+produced it. Every filter is causal except `offline VQF` (a forward-backward reference) and the
+`<mode> smoothed` rows beside it (`estimate(..., smooth=True)`: the two-filter smoother,
+core/smoother.py). Defaults unless `--param` is given.
 Peers that are not installed are left out, and said so. Peers need a fixed sample period: on the
 non-uniform justa recording they get its mean period (Fusion and ahrs are given each sample's dt).
 """
@@ -75,18 +76,24 @@ def inclination_rmse_deg(q: np.ndarray, rec: Recording) -> float:
     return float(np.degrees(np.sqrt(np.mean(inclination_error(q[scored], reference[scored]) ** 2))))
 
 
+def _run(mode: str, values: dict[str, object], smooth: bool = False) -> Filter:
+    return lambda rec: estimate(rec.imu.t, rec.imu.gyro, rec.imu.accel, mode=mode, smooth=smooth, **values).quaternion
+
+
 def our_filters(params: dict[str, dict[str, object]] | None = None, seed_filter: bool = False) -> dict[str, Filter]:
     """Every mode through `estimate()`, with the package defaults unless `params[mode]` says otherwise;
     `seed_filter`: also each mode with issue 8's choices off (`modes.seed_filter_params`), as "<mode> (seed)"."""
     params = params or {}
-
-    def run(mode: str, values: dict[str, object]) -> Filter:
-        return lambda rec: estimate(rec.imu.t, rec.imu.gyro, rec.imu.accel, mode=mode, **values).quaternion
-
-    filters = {mode: run(mode, params.get(mode, {})) for mode in MODES}
+    filters = {mode: _run(mode, params.get(mode, {})) for mode in MODES}
     if seed_filter:
-        filters.update({f"{mode} (seed)": run(mode, seed_filter_params(mode)) for mode in MODES})
+        filters.update({f"{mode} (seed)": _run(mode, seed_filter_params(mode)) for mode in MODES})
     return filters
+
+
+def smoothed_filters(params: dict[str, dict[str, object]] | None = None) -> dict[str, Filter]:
+    """Every mode through `estimate(..., smooth=True)` (offline), as "<mode> smoothed"."""
+    params = params or {}
+    return {f"{mode} smoothed": _run(mode, params.get(mode, {}), smooth=True) for mode in MODES}
 
 
 def _xyzw(q_wxyz: np.ndarray) -> np.ndarray:
@@ -212,8 +219,16 @@ def main() -> None:
     parser.add_argument("--json", type=Path, help="write every recording's error here")
     args = parser.parse_args()
     datasets = load_datasets(args.datasets, tuple(args.only.split(",")))
-    filters = our_filters(parse_params(args.param), seed_filter=args.seed_filters)
-    filters.update({} if args.no_peers else peer_filters())
+    params = parse_params(args.param)
+    filters = our_filters(params, seed_filter=args.seed_filters)
+    peers = {} if args.no_peers else peer_filters()
+    # the offline rows together: offline VQF, then the smoothed modes
+    for name in list(peers):
+        filters[name] = peers.pop(name)
+        if name == "offline VQF":
+            break
+    filters.update(smoothed_filters(params))
+    filters.update(peers)
     errors, seconds = run_all(filters, datasets)
     print_tables(errors, datasets)
     samples = sum(len(rec.imu.t) for recs in datasets.values() for rec in recs)

@@ -18,7 +18,7 @@ from sensor_msgs.msg import Imu
 
 from uav_attitude_est import MODES, estimate
 from uav_attitude_est.core.stamps import nanoseconds_to_seconds
-from uav_attitude_est.data.bags import iter_raw, read_imu, read_quaternions, read_vectors, topic_types
+from uav_attitude_est.data.bags import iter_messages, iter_raw, read_imu, read_quaternions, read_vectors, topic_types
 
 pytestmark = pytest.mark.ros
 
@@ -55,6 +55,25 @@ def test_replay_writes_the_node_outputs_and_the_inputs(bag, tmp_path, mode):
     inputs = [m.data for m in iter_raw(bag, [IMU_TOPIC])]
     assert [m.data for m in iter_raw(out, [IMU_TOPIC])] == inputs  # copied byte for byte
     np.testing.assert_array_equal(read_imu(out, "/imu/data").gyro, imu.gyro)
+
+
+def test_replay_smooth_writes_the_smoothed_estimates(bag, tmp_path):
+    out = tmp_path / "out"
+    result = _run("replay", str(bag), str(out), "--mode", "augmented", "--smooth")
+    assert result.returncode == 0, result.stderr
+    assert "mode 'augmented', 501 smoothed estimates" in result.stdout
+    imu = read_imu(bag)
+    smoothed = estimate(imu.t, imu.gyro, imu.accel, mode="augmented", smooth=True)
+    t, q = read_quaternions(out, "/attitude_est")
+    np.testing.assert_array_equal(t, imu.t)
+    np.testing.assert_array_equal(q, smoothed.quaternion)
+    assert not np.array_equal(q, estimate(imu.t, imu.gyro, imu.accel, mode="augmented").quaternion)
+    _, rp = read_vectors(out, "/roll_pitch")
+    np.testing.assert_array_equal(rp[:, :2], np.stack([smoothed.roll, smoothed.pitch], axis=-1))
+    _, bias = read_vectors(out, "/gyro_bias")
+    np.testing.assert_array_equal(bias, smoothed.gyro_bias)
+    orientation_cov = np.array([m.orientation_covariance for _, m in iter_messages(out, "/imu/data")]).reshape(-1, 3, 3)
+    np.testing.assert_array_equal(orientation_cov[:, :2, :2], smoothed.tilt_covariance)
 
 
 @pytest.mark.slow

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from uav_attitude_est.core import kinematics, modes
+from uav_attitude_est.core import kinematics, modes, smoother
 from uav_attitude_est.core.frames import vectors_in_frame
 from uav_attitude_est.core.params import STANDARD_GRAVITY, CommonParams
 
@@ -219,6 +219,7 @@ def estimate(
     accel: ArrayLike,
     mode: str = "batista",
     initial: dict[str, Any] | None = None,
+    smooth: bool = False,
     **params: Any,
 ) -> Estimate:
     """Roll, pitch, tilt quaternion and gyro bias of a whole recording.
@@ -230,9 +231,27 @@ def estimate(
     keyword arguments of `AttitudeFilter.initialize` (`roll`, `pitch`, `gyro_bias`) for the first
     sample; by default the state starts from the first accelerometer sample. Raises ValueError
     naming the first sample that a filter refuses (non-finite value, stamp not increasing).
+    `smooth=True`: offline, every estimate from the whole recording (the past and the future), the
+    two-filter smoother of `core/smoother.py`; refused samples are then skipped, their rows repeat the
+    last accepted sample's estimate (NaN before the first), and `initial` is not available.
     """
     t, gyro, accel = _inputs(t, gyro, accel)
     f = make_filter(mode, **params)
+    if smooth:
+        if initial is not None:
+            raise ValueError("initial is for the causal filter: the smoother starts both of its filters from the data")
+        _, out = smoother.smooth(t, gyro, accel, mode, f.params)
+        roll_pitch = out["roll_pitch"]
+        return Estimate(
+            t,
+            out["quaternion"],
+            roll_pitch[:, 0],
+            roll_pitch[:, 1],
+            out["gyro_bias"],
+            out["tilt_covariance"],
+            mode,
+            f.params,
+        )
     if initial is None or len(t) == 0:
         return f.update_batch(t, gyro, accel)
     try:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from collections import Counter
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -99,6 +99,22 @@ def kf_config(values: Mapping[str, Any]) -> KfConfig:
     )
 
 
+def _parsed(data: bytes) -> tuple[bytes, int, int, int, int]:
+    """A serialized Imu as little-endian CDR (another encoding is rewritten by rclpy), its stamp
+    (sec, nanosec), the end of its header and the start of its body."""
+    if not cdr.is_little_endian_cdr(data):
+        data = serialize_message(deserialize_message(data, Imu))
+    sec, nanosec, end = cdr.read_header(data)
+    return data, sec, nanosec, end, cdr.body_start(end)
+
+
+def imu_sample(data: bytes) -> tuple[float, tuple[float, float, float], tuple[float, float, float]]:
+    """Stamp (s), gyro and accelerometer vectors of a serialized Imu, as the handler reads them."""
+    data, sec, nanosec, _, body = _parsed(data)
+    gx, gy, gz, ax, ay, az = cdr.imu_vectors(data, body)
+    return stamp_to_seconds(sec, nanosec), (gx, gy, gz), (ax, ay, az)
+
+
 @dataclass(frozen=True)
 class KfOutputs:
     """The messages published for one input sample, by topic (relative names, OUTPUT_TOPICS)."""
@@ -157,10 +173,7 @@ class KfHandler:
         attitude_est: the input's stamp, frame `frame_id`; gyro_bias, roll_pitch (z = 0) and imu/data
         (the input with orientation and its covariance filled): the input's header.
         """
-        if not cdr.is_little_endian_cdr(data):  # another encoding: let rclpy read it
-            data = serialize_message(deserialize_message(data, Imu))
-        sec, nanosec, end = cdr.read_header(data)
-        body = cdr.body_start(end)
+        data, sec, nanosec, end, body = _parsed(data)
         gx, gy, gz, ax, ay, az = cdr.imu_vectors(data, body)
         if not self._update(stamp_to_seconds(sec, nanosec), (gx, gy, gz), (ax, ay, az)):
             return None
@@ -175,13 +188,35 @@ class KfHandler:
                 ESTIMATE_NOT_FINITE, f"IMU sample at t = {stamp_to_seconds(sec, nanosec)!r} s: {ESTIMATE_NOT_FINITE}"
             )
             return None
+        return self._serialized(
+            data, end, body, (x, y, z, w), (p00, p01, p10, p11), f.gyro_bias.tolist(), f.roll, f.pitch
+        )
+
+    def outputs_cdr(
+        self,
+        data: bytes,
+        quaternion: Sequence[float],
+        tilt_covariance: Sequence[float],
+        gyro_bias: Sequence[float],
+        roll: float,
+        pitch: float,
+    ) -> tuple[bytes, bytes, bytes, bytes]:
+        """The serialized outputs for the serialized Imu `data` with a given estimate instead of the
+        filter's (`replay --smooth`): quaternion x, y, z, w, tilt covariance (2, 2) flattened, gyro
+        bias (3,), roll and pitch, as the filter gives them."""
+        data, _, _, end, body = _parsed(data)
+        return self._serialized(data, end, body, tuple(quaternion), tuple(tilt_covariance), gyro_bias, roll, pitch)
+
+    def _serialized(self, data, end, body, q, tilt, bias, roll, pitch) -> tuple[bytes, bytes, bytes, bytes]:
+        x, y, z, w = q
+        p00, p01, p10, p11 = tilt
         orientation = (x, y, z, w, p00, p01, 0.0, p10, p11, 0.0, 0.0, 0.0, self.config.yaw_variance)
         header = cdr.header_bytes(data[4:end])
         return (
             cdr.quaternion_stamped(cdr.header_bytes(data[4:12] + self._attitude_frame_id), x, y, z, w),
-            cdr.vector3_stamped(header, *f.gyro_bias.tolist()),
+            cdr.vector3_stamped(header, *bias),
             cdr.imu_with_orientation(data, body, header, orientation),
-            cdr.vector3_stamped(header, f.roll, f.pitch, 0.0),
+            cdr.vector3_stamped(header, roll, pitch, 0.0),
         )
 
     def _update(self, t: float, gyro: tuple[float, float, float], accel: tuple[float, float, float]) -> bool:

@@ -4,6 +4,12 @@ Every message of the input bag is copied to the output bag; each Imu message of 
 goes through the same `KfHandler.handle_cdr` as the live node (serialized bytes in and out), and
 the node's outputs are written under its topic names, with the input's stamps. Parameters: the
 node's, from `--params-file` (entries `/**` and `kf_estimator`), `--mode` overriding.
+
+`--smooth`: offline, the output estimates are smoothed instead: every IMU message of the topic is read
+first, the whole stream goes through `estimate(..., smooth=True)` (the two-filter smoother,
+core/smoother.py: each estimate from the past and the future samples), and then the bag is copied
+with each accepted sample's smoothed estimate in the node's output messages. The stream is one
+recording: samples the filter refuses get no outputs, and `time_jump_reset` restarts do not apply.
 """
 
 from __future__ import annotations
@@ -11,14 +17,16 @@ from __future__ import annotations
 import argparse
 import sys
 
+import numpy as np
 from sensor_msgs.msg import Imu
 
-from uav_attitude_est.core import modes
+from uav_attitude_est.core import modes, smoother
+from uav_attitude_est.core.api import _REFUSED as REFUSED
 from uav_attitude_est.data.bags import RELIABLE_QOS, STORAGES, BagError, BagWriter, iter_raw, topic_listing, topics
 from uav_attitude_est.data.params_files import load_params_file
 from uav_attitude_est.data.storage import sidecar_files
 from uav_attitude_est.data.topics import IMU_TOPIC, absolute
-from uav_attitude_est.nodes.kf_handler import OUTPUT_TOPICS, SPECS, KfHandler, kf_config
+from uav_attitude_est.nodes.kf_handler import OUTPUT_TOPICS, SPECS, KfHandler, imu_sample, kf_config
 from uav_attitude_est.tools.progress import progress
 from uav_attitude_est.tools.ros_types import type_name
 
@@ -34,6 +42,9 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--params-file", help="ROS params file, as for `--ros-args --params-file`")
     parser.add_argument("--storage", choices=sorted(STORAGES), default="mcap", help="output storage")
     parser.add_argument("--force", action="store_true", help="replace the output bag if it exists (never the input)")
+    parser.add_argument(
+        "--smooth", action="store_true", help="offline: smoothed estimates (past and future samples), not the node's"
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -52,7 +63,8 @@ def run(args: argparse.Namespace) -> int:
         if clash:
             raise BagError(f"bag {args.in_bag!r} already has output topic(s) {clash}: replay a bag of raw data")
         names = {absolute(topic): type_name(msg_type) for topic, msg_type in OUTPUT_TOPICS.items()}
-        estimates = 0
+        smoothed = _smoothed(handler, args.in_bag, args.imu_topic) if args.smooth else None
+        estimates, index = 0, -1
         copied = sidecar_files(args.in_bag)  # derived data keeps ground truth, licence
         total = sum(t.count for t in inputs.values())
         with BagWriter(args.out_bag, args.storage, force=args.force, inputs=[args.in_bag]) as writer:
@@ -66,7 +78,8 @@ def run(args: argparse.Namespace) -> int:
                 writer.write_raw(raw.topic, raw.msgtype, raw.timestamp, raw.data)
                 if raw.topic != args.imu_topic:
                     continue
-                outputs = handler.handle_cdr(raw.data)
+                index += 1
+                outputs = handler.handle_cdr(raw.data) if smoothed is None else smoothed(index, raw.data)
                 if outputs is None:
                     continue
                 for (topic, name), data in zip(names.items(), outputs, strict=True):
@@ -75,7 +88,8 @@ def run(args: argparse.Namespace) -> int:
     except (ValueError, BagError) as exc:
         print(f"replay: {exc}", file=sys.stderr)
         return 2
-    print(f"replay: mode {handler.config.mode!r}, {estimates} estimates written to {args.out_bag}")
+    kind = "smoothed estimates" if args.smooth else "estimates"
+    print(f"replay: mode {handler.config.mode!r}, {estimates} {kind} written to {args.out_bag}")
     if copied:
         print(f"replay: copied {', '.join(f.name for f in copied)} from {args.in_bag}")
     for cause, count in sorted(handler.refused_by_cause.items()):
@@ -83,3 +97,34 @@ def run(args: argparse.Namespace) -> int:
     if handler.refused:
         print(f"replay: last refused: {handler.last_error}", file=sys.stderr)
     return 0
+
+
+def _smoothed(handler: KfHandler, bag: str, imu_topic: str):
+    """f(i, data): the serialized outputs of the i-th IMU message with the smoothed estimate, or None
+    for a sample the filter refuses (counted in the handler, by cause)."""
+    samples = [imu_sample(raw.data) for raw in iter_raw(bag, [imu_topic])]
+    n = len(samples)
+    t = np.array([s[0] for s in samples], dtype=float).reshape(n)
+    gyro = np.array([s[1] for s in samples], dtype=float).reshape(n, 3)
+    accel = np.array([s[2] for s in samples], dtype=float).reshape(n, 3)
+    mode = handler.config.mode
+    status, out = smoother.smooth(t, gyro, accel, mode, handler.config.params[mode])
+    for k in np.flatnonzero(status < 0):
+        cause = REFUSED[int(status[k])]
+        handler.refused += 1
+        handler.refused_by_cause[cause] += 1
+        handler.last_error = f"IMU sample {k} at t = {float(t[k])!r} s refused: {cause}"
+
+    def outputs(i: int, data: bytes):
+        if status[i] < 0:
+            return None
+        return handler.outputs_cdr(
+            data,
+            out["quaternion"][i].tolist(),
+            out["tilt_covariance"][i].ravel().tolist(),
+            out["gyro_bias"][i].tolist(),
+            float(out["roll_pitch"][i, 0]),
+            float(out["roll_pitch"][i, 1]),
+        )
+
+    return outputs
