@@ -15,6 +15,8 @@ accelerometer reading, kinematics.py):
   (the trapezoidal rule for the process noise integral).
 - correction: measurement a_k with variance Theta / dt; Joseph form for the covariance, so it
   stays symmetric positive definite.
+Both are computed by 3x3 blocks: the bias rows of F are [0, I] and C = [I, 0], so no product
+with them is ever formed, and P is symmetric, so only its upper triangle is (`_predict`, `_correct`).
 Roll and pitch are those of x1 (eq. 2); their covariance is the first-order image of P[0:3, 0:3].
 """
 
@@ -67,21 +69,20 @@ STATE = km.record_dtype(
         ("cov", np.float64, (6, 6)),  # P of (x1, x2)
     ],
 )
-# Scratch matrices of a step: nothing is allocated per sample, no buffer holds two things.
+# Scratch of a step: nothing is allocated per sample, no buffer holds two things. Only the blocks
+# the structure needs: F = [[R, M], [0, I]] and C = [I, 0] (module docstring).
 SCRATCH = km.record_dtype(
     km.INPUT_SCRATCH_FIELDS,
     [
-        ("transition", np.float64, (6, 6)),  # F = exp(A dt)
-        ("integral", np.float64, (3, 3)),  # J = int_0^dt exp(-S(w) s) ds
         ("rate", np.float64, 3),  # rad/s, bias-corrected mean rate (FLU), turns the accelerometer low-pass
-        ("skew_y", np.float64, (3, 3)),  # S(y), y the interval's mean accelerometer reading (or low-pass)
-        ("gravity_predicted", np.float64, 3),  # x1 <- F x
-        ("product", np.float64, (6, 6)),  # F P, then (I - K C) P-
-        ("predicted", np.float64, (6, 6)),  # P-
-        ("innovation_cov", np.float64, (3, 3)),  # C P- C^T + Theta / dt
-        ("inverse", np.float64, (3, 3)),  # its inverse
+        ("rotation", np.float64, (3, 3)),  # R = exp(-S(w) dt)
+        ("integral", np.float64, (3, 3)),  # J = int_0^dt exp(-S(w) s) ds
+        ("bias_to_gravity", np.float64, (3, 3)),  # M = -J S(y), y the accelerometer (mean or low-pass)
+        ("fp_gg", np.float64, (3, 3)),  # gravity rows of F P: R P_gg + M P_bg
+        ("fp_gb", np.float64, (3, 3)),  #                      R P_gb + M P_bb
+        ("inverse", np.float64, (3, 3)),  # (P-_gg + Theta / dt)^-1: C P- C^T is the gravity block
         ("gain", np.float64, (6, 3)),  # K = P- C^T (C P- C^T + Theta / dt)^-1
-        ("i_minus_kc", np.float64, (6, 6)),  # I - K C
+        ("joseph", np.float64, (6, 6)),  # (I - K C) P-
     ],
 )
 PARAMS = km.record_dtype(
@@ -109,28 +110,6 @@ def set_state(state, roll: float, pitch: float, gyro_bias: np.ndarray, accel_nor
 
 
 @njit
-def _matmul_into(a, b, out):
-    """out = a @ b for the small matrices here (loops beat a BLAS call at this size); out must not alias a, b."""
-    for i in range(a.shape[0]):
-        for j in range(b.shape[1]):
-            total = 0.0
-            for k in range(a.shape[1]):
-                total += a[i, k] * b[k, j]
-            out[i, j] = total
-
-
-@njit
-def _matmul_transposed_into(a, b, out):
-    """out = a @ b.T; out must not alias a or b."""
-    for i in range(a.shape[0]):
-        for j in range(b.shape[0]):
-            total = 0.0
-            for k in range(a.shape[1]):
-                total += a[i, k] * b[j, k]
-            out[i, j] = total
-
-
-@njit
 def _inverse_3x3_into(m, inv):
     """Inverse of a 3x3 matrix by its adjugate (the innovation covariance, well conditioned)."""
     inv[0, 0] = m[1, 1] * m[2, 2] - m[1, 2] * m[2, 1]
@@ -142,10 +121,10 @@ def _inverse_3x3_into(m, inv):
     inv[2, 0] = m[1, 0] * m[2, 1] - m[1, 1] * m[2, 0]
     inv[2, 1] = m[0, 1] * m[2, 0] - m[0, 0] * m[2, 1]
     inv[2, 2] = m[0, 0] * m[1, 1] - m[0, 1] * m[1, 0]
-    det = m[0, 0] * inv[0, 0] + m[0, 1] * inv[1, 0] + m[0, 2] * inv[2, 0]
+    inverse_det = 1.0 / (m[0, 0] * inv[0, 0] + m[0, 1] * inv[1, 0] + m[0, 2] * inv[2, 0])
     for i in range(3):
         for j in range(3):
-            inv[i, j] /= det
+            inv[i, j] *= inverse_det
 
 
 @njit
@@ -160,81 +139,88 @@ def _start(state, scratch, p):
 
 @njit
 def _transition(scratch, dt, y):
-    """F = exp(A dt) = [[R, -J S(y)], [0, I]]: eq. (26) with A held over the interval; y the
-    interval's mean accelerometer reading, or its low-pass where the correction uses that."""
-    transition, integral, skew_y = scratch.transition, scratch.integral, scratch.skew_y
-    transition[:, :] = 0.0
-    for i in range(3, 6):
-        transition[i, i] = 1.0
-    km.rotation_and_integral(scratch.w_mean, dt, transition[0:3, 0:3], integral)
-    skew_y[0, 0], skew_y[0, 1], skew_y[0, 2] = 0.0, -y[2], y[1]
-    skew_y[1, 0], skew_y[1, 1], skew_y[1, 2] = y[2], 0.0, -y[0]
-    skew_y[2, 0], skew_y[2, 1], skew_y[2, 2] = -y[1], y[0], 0.0
-    _matmul_into(integral, skew_y, transition[0:3, 3:6])
-    for i in range(3):
-        for j in range(3, 6):
-            transition[i, j] = -transition[i, j]
+    """The blocks of F = exp(A dt) = [[R, M], [0, I]], M = -J S(y): eq. (26) with A held over the
+    interval; y the interval's mean accelerometer reading, or its low-pass where the correction uses that."""
+    integral, m = scratch.integral, scratch.bias_to_gravity
+    km.rotation_and_integral(scratch.w_mean, dt, scratch.rotation, integral)
+    for i in range(3):  # M = -J S(y): row i of J times the columns of S(y)
+        j0, j1, j2 = integral[i, 0], integral[i, 1], integral[i, 2]
+        m[i, 0] = j2 * y[1] - j1 * y[2]
+        m[i, 1] = j0 * y[2] - j2 * y[0]
+        m[i, 2] = j1 * y[0] - j0 * y[1]
 
 
 @njit
 def _predict(state, scratch, p, dt):
-    """x <- F x; P- = F P F^T + (F Sigma F^T + Sigma) dt / 2, Sigma = diag(sigma_g I3, sigma_b I3)."""
-    transition, gravity, bias = scratch.transition, state.gravity, state.bias
-    predicted_gravity = scratch.gravity_predicted
-    for i in range(3):  # the bias rows of F are the identity
-        total = 0.0
+    """x <- F x and P- = F P F^T + (F Sigma F^T + Sigma) dt / 2, Sigma = diag(sigma_g I3, sigma_b I3),
+    by blocks. The bias rows of F are the identity and R R^T = I, so with A = R P_gg + M P_bg and
+    B = R P_gb + M P_bb (the gravity rows of F P):
+        P-_gg = A R^T + B M^T + (2 sigma_g I + sigma_b M M^T) dt / 2,
+        P-_gb = B + sigma_b M dt / 2,   P-_bb = P_bb + sigma_b dt I.
+    """
+    rotation, m = scratch.rotation, scratch.bias_to_gravity
+    g, b, cov = state.gravity, state.bias, state.cov
+    g0, g1, g2 = g[0], g[1], g[2]
+    for i in range(3):
+        g[i] = (rotation[i, 0] * g0 + rotation[i, 1] * g1 + rotation[i, 2] * g2) + (
+            m[i, 0] * b[0] + m[i, 1] * b[1] + m[i, 2] * b[2]
+        )
+    fp_gg, fp_gb = scratch.fp_gg, scratch.fp_gb
+    for i in range(3):
         for j in range(3):
-            total += transition[i, j] * gravity[j]
+            a_ij = b_ij = 0.0
+            for k in range(3):
+                a_ij += rotation[i, k] * cov[k, j] + m[i, k] * cov[3 + k, j]
+                b_ij += rotation[i, k] * cov[k, 3 + j] + m[i, k] * cov[3 + k, 3 + j]
+            fp_gg[i, j], fp_gb[i, j] = a_ij, b_ij
+    sigma_g, sigma_b, half_dt = p.gravity_process_noise, p.bias_process_noise, 0.5 * dt
+    for i in range(3):
+        for j in range(i, 3):
+            total, noise = 0.0, 2.0 * sigma_g if i == j else 0.0
+            for k in range(3):
+                total += fp_gg[i, k] * rotation[j, k] + fp_gb[i, k] * m[j, k]
+                noise += sigma_b * m[i, k] * m[j, k]
+            cov[i, j] = cov[j, i] = total + half_dt * noise
         for j in range(3):
-            total += transition[i, 3 + j] * bias[j]
-        predicted_gravity[i] = total
-    gravity[:] = predicted_gravity
-    product, predicted = scratch.product, scratch.predicted
-    _matmul_into(transition, state.cov, product)
-    _matmul_transposed_into(product, transition, predicted)
-    sigma_g, sigma_b = p.gravity_process_noise, p.bias_process_noise
-    for i in range(6):
-        for j in range(6):
-            total = 0.0
-            for k in range(6):
-                total += transition[i, k] * (sigma_g if k < 3 else sigma_b) * transition[j, k]
-            if i == j:
-                total += sigma_g if i < 3 else sigma_b
-            predicted[i, j] += 0.5 * dt * total
+            cov[i, 3 + j] = cov[3 + j, i] = fp_gb[i, j] + half_dt * sigma_b * m[i, j]
+    for i in range(3):
+        cov[3 + i, 3 + i] += dt * sigma_b
 
 
 @njit
 def _correct(state, scratch, p, dt):
-    """y = a_k (or its low-pass, `a_measured`), C = [I3, 0], measurement variance Theta / dt;
-    Joseph form, then exactly symmetric: P = (I - K C) P- (I - K C)^T + (Theta / dt) K K^T."""
-    predicted, gain, innovation_cov = scratch.predicted, scratch.gain, scratch.innovation_cov
+    """y = a_k (or its low-pass, `a_measured`), C = [I3, 0], measurement variance Theta / dt:
+    K = P- C^T (P-_gg + Theta / dt)^-1 and the Joseph form
+    P = (I - K C) P- (I - K C)^T + (Theta / dt) K K^T (symmetric positive definite whatever the
+    rounding), with (I - K C) P- = P- - K P-[0:3, :]; only the upper triangle is computed, then mirrored."""
+    cov, gain, inverse, joseph = state.cov, scratch.gain, scratch.inverse, scratch.joseph
     measurement_variance = p.accel_noise / dt
+    innovation_cov = scratch.fp_gg  # F P is no longer needed
     for i in range(3):
         for j in range(3):
-            innovation_cov[i, j] = predicted[i, j] + (measurement_variance if i == j else 0.0)
-    _inverse_3x3_into(innovation_cov, scratch.inverse)
-    _matmul_into(predicted[:, 0:3], scratch.inverse, gain)
+            innovation_cov[i, j] = cov[i, j] + (measurement_variance if i == j else 0.0)
+    _inverse_3x3_into(innovation_cov, inverse)
+    for i in range(6):  # K = P-[:, 0:3] S^-1
+        for j in range(3):
+            gain[i, j] = cov[i, 0] * inverse[0, j] + cov[i, 1] * inverse[1, j] + cov[i, 2] * inverse[2, j]
     a_measured, gravity, bias = scratch.a_measured, state.gravity, state.bias
     r0, r1, r2 = a_measured[0] - gravity[0], a_measured[1] - gravity[1], a_measured[2] - gravity[2]
     for i in range(3):
         gravity[i] += gain[i, 0] * r0 + gain[i, 1] * r1 + gain[i, 2] * r2
-    for i in range(3):
         bias[i] += gain[3 + i, 0] * r0 + gain[3 + i, 1] * r1 + gain[3 + i, 2] * r2
-    i_minus_kc, product, cov = scratch.i_minus_kc, scratch.product, state.cov
-    i_minus_kc[:, :] = 0.0
-    for i in range(6):
-        i_minus_kc[i, i] = 1.0
-        for j in range(3):
-            i_minus_kc[i, j] -= gain[i, j]
-    _matmul_into(i_minus_kc, predicted, product)
-    _matmul_transposed_into(product, i_minus_kc, cov)
-    for i in range(6):
+    for i in range(6):  # (I - K C) P- = P- - K P-[0:3, :]
+        for j in range(6):
+            joseph[i, j] = cov[i, j] - (gain[i, 0] * cov[0, j] + gain[i, 1] * cov[1, j] + gain[i, 2] * cov[2, j])
+    for i in range(6):  # ((I - K C) P-) (I - K C)^T = joseph - joseph[:, 0:3] K^T, plus (Theta/dt) K K^T
         for j in range(i, 6):
-            value = 0.5 * (cov[i, j] + cov[j, i])
+            value = joseph[i, j] - (joseph[i, 0] * gain[j, 0] + joseph[i, 1] * gain[j, 1] + joseph[i, 2] * gain[j, 2])
             value += measurement_variance * (
                 gain[i, 0] * gain[j, 0] + gain[i, 1] * gain[j, 1] + gain[i, 2] * gain[j, 2]
             )
-            cov[i, j] = cov[j, i] = value
+            cov[i, j] = value
+    for i in range(6):
+        for j in range(i):
+            cov[i, j] = cov[j, i]
 
 
 @njit
