@@ -59,4 +59,4 @@ class _SourceHashLocator(UserProvidedCacheLocator):
 if _SourceHashLocator not in CacheImpl._locator_classes:
     CacheImpl._locator_classes.insert(0, _SourceHashLocator)
 
-njit = numba.njit(cache=True, nogil=True)
+njit = numba.njit(cache=True, nogil=True, error_model="numpy", fastmath={"contract"})

@@ -36,8 +36,28 @@ NOT_ESTIMATED = np.full(3, np.nan)
 # not taken into the accelerometer low-pass (`lowpass_accel`): it would stay in it for many time constants.
 IMPLAUSIBLE_ACCEL = 1000.0
 
-# Below this rotation angle (rad) over one step, series replace the closed forms (no 0/0).
-_SMALL_ANGLE = 1e-4
+# Below this rotation angle (rad) over one step, series replace the closed forms: no 0/0, and no
+# sin/cos calls at the usual rates (0.1 rad is 20 rad/s at 200 Hz). The series stop at the 8th
+# power: the first term left out is below 1e-17 of the result under 0.1 rad (0.1^10 / 10!).
+_SMALL_ANGLE = 0.1
+
+
+@njit
+def _sinc_series(a2):
+    """sin(a)/a for a small, from a2 = a^2 (Taylor to a^8)."""
+    return 1.0 - a2 / 6.0 * (1.0 - a2 / 20.0 * (1.0 - a2 / 42.0 * (1.0 - a2 / 72.0)))
+
+
+@njit
+def _cosc_series(a2):
+    """(1 - cos(a))/a^2 for a small, from a2 = a^2 (Taylor to a^8)."""
+    return 0.5 * (1.0 - a2 / 12.0 * (1.0 - a2 / 30.0 * (1.0 - a2 / 56.0 * (1.0 - a2 / 90.0))))
+
+
+@njit
+def _sinc3_series(a2):
+    """(a - sin(a))/a^3 for a small, from a2 = a^2 (Taylor to a^8)."""
+    return (1.0 - a2 / 20.0 * (1.0 - a2 / 42.0 * (1.0 - a2 / 72.0 * (1.0 - a2 / 110.0)))) / 6.0
 
 
 @njit
@@ -50,7 +70,8 @@ def rotate_gravity(rate, dt, v, out):
     ux, uy, uz = -rate[0] * dt, -rate[1] * dt, -rate[2] * dt
     angle = math.sqrt(ux * ux + uy * uy + uz * uz)
     if angle < _SMALL_ANGLE:
-        s, c = 1.0 - angle * angle / 6.0, 0.5 - angle * angle / 24.0
+        a2 = angle * angle
+        s, c = _sinc_series(a2), _cosc_series(a2)
     else:
         s, c = math.sin(angle) / angle, (1.0 - math.cos(angle)) / (angle * angle)
     # u x v and u x (u x v)
@@ -72,21 +93,26 @@ def rotation_and_integral(rate, dt, rotation, integral):
     norm = math.sqrt(ux * ux + uy * uy + uz * uz)
     theta = norm * dt
     if theta < _SMALL_ANGLE:
-        r1, r2 = dt * (1.0 - theta * theta / 6.0), dt * dt * (0.5 - theta * theta / 24.0)
-        i1, i2 = dt * dt * (0.5 - theta * theta / 24.0), dt**3 * (1.0 / 6.0 - theta * theta / 120.0)
+        t2 = theta * theta
+        r1, r2 = dt * _sinc_series(t2), dt * dt * _cosc_series(t2)
+        i1, i2 = r2, dt * dt * dt * _sinc3_series(t2)
     else:
         r1, r2 = math.sin(theta) / norm, (1.0 - math.cos(theta)) / (norm * norm)
         i1, i2 = (1.0 - math.cos(theta)) / (norm * norm), (theta - math.sin(theta)) / norm**3
-    u = (ux, uy, uz)
-    squared_norm = norm * norm
+    # K = S(u) (K[i, j] = -e_ijk u_k) and K^2 = u u^T - |u|^2 I, entry by entry
+    xx, yy, zz = ux * ux, uy * uy, uz * uz
+    squared_norm = xx + yy + zz
+    k = ((0.0, -uz, uy), (uz, 0.0, -ux), (-uy, ux, 0.0))
+    k2 = (
+        (xx - squared_norm, ux * uy, ux * uz),
+        (ux * uy, yy - squared_norm, uy * uz),
+        (ux * uz, uy * uz, zz - squared_norm),
+    )
     for i in range(3):
         for j in range(3):
             eye = 1.0 if i == j else 0.0
-            # K = S(u): K[i, j] = -e_ijk u_k;  K^2 = u u^T - |u|^2 I
-            k_ij = 0.0 if i == j else (u[3 - i - j] if (j - i) % 3 == 2 else -u[3 - i - j])
-            k2_ij = u[i] * u[j] - squared_norm * eye
-            rotation[i, j] = eye + r1 * k_ij + r2 * k2_ij
-            integral[i, j] = dt * eye + i1 * k_ij + i2 * k2_ij
+            rotation[i, j] = eye + r1 * k[i][j] + r2 * k2[i][j]
+            integral[i, j] = dt * eye + i1 * k[i][j] + i2 * k2[i][j]
 
 
 @njit
@@ -106,7 +132,11 @@ def flu_up_direction(roll, pitch, out):
 
 @njit
 def wrap_angle(angle):
-    """Angle in [-pi, pi)."""
+    """Angle in [-pi, pi): a compare in the usual case (|angle| < 3 pi), a modulo otherwise."""
+    if -math.pi <= angle < math.pi:
+        return angle
+    if -3.0 * math.pi <= angle < 3.0 * math.pi:
+        return angle - 2.0 * math.pi if angle >= math.pi else angle + 2.0 * math.pi
     return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
