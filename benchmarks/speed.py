@@ -1,28 +1,36 @@
 """Speed of the filters, batch and per sample, beside VQF's compiled batch update, in one run.
 
 Run by hand: `python benchmarks/speed.py [--samples N] [--repeats R]`. Synthetic 200 Hz IMU data
-(random rates and accelerometer noise); best of R runs after a warm-up (numba compiles, or loads
-its cache, on the first call). Prints microseconds per sample and the ratio to VQF's
-`updateBatch` measured in the same run: the machines are shared and noisy, ratios hold better.
+(random rates and accelerometer noise); best of R rounds, each running every path in turn, after
+a warm-up (numba compiles, or loads its cache, on the first call), timed as this process's CPU
+time (`time.process_time`: on a machine shared with other jobs, wall time counts their turns too).
+Prints microseconds per sample, the ratio to VQF's `updateBatch` measured in the same run (time /
+VQF's time: below 1 is faster than VQF) and its inverse, the speed-up over VQF.
 """
 
 from __future__ import annotations
 
 import argparse
 import time
+from collections.abc import Callable
 
 import numpy as np
 
 from uav_attitude_est import MODES, estimate, make_filter
 
 
-def best_time(run, repeats: int) -> float:
-    run()  # warm-up: compilation or cache load
-    best = np.inf
-    for _ in range(repeats):
-        start = time.perf_counter()
+def best_times(runs: dict[str, Callable[[], object]], repeats: int) -> dict[str, float]:
+    """Best CPU time of each run over `repeats` rounds, each round running every one in turn (so a
+    burst of load from other jobs slows all of them, not one), after a warm-up (numba compiles, or
+    loads its cache, on the first call)."""
+    for run in runs.values():
         run()
-        best = min(best, time.perf_counter() - start)
+    best = dict.fromkeys(runs, np.inf)
+    for _ in range(repeats):
+        for name, run in runs.items():
+            start = time.process_time()
+            run()
+            best[name] = min(best[name], time.process_time() - start)
     return best
 
 
@@ -38,28 +46,33 @@ def main() -> None:
     accel = np.array([0.0, 0.0, 9.81]) + rng.normal(0.0, 0.5, (n, 3))
     per_sample_n = min(n, 20_000)
 
-    timings: dict[str, float] = {}
+    runs: dict[str, Callable[[], object]] = {}
+    counts: dict[str, int] = {}
     try:
         from vqf import VQF
 
-        timings["VQF updateBatch (C++)"] = best_time(lambda: VQF(1 / 200.0).updateBatch(gyro, accel), args.repeats) / n
+        runs["VQF updateBatch (C++)"] = lambda: VQF(1 / 200.0).updateBatch(gyro, accel)
+        counts["VQF updateBatch (C++)"] = n
     except ImportError:
         print("(vqf not installed: no reference ratio)")
     for mode in MODES:
-        batch_seconds = best_time(lambda m=mode: estimate(t, gyro, accel, mode=m), args.repeats)
-        timings[f"{mode} estimate() batch"] = batch_seconds / n
+        runs[f"{mode} estimate() batch"] = lambda m=mode: estimate(t, gyro, accel, mode=m)
+        counts[f"{mode} estimate() batch"] = n
 
         def per_sample(m=mode):
             f = make_filter(m)
             for k in range(per_sample_n):
                 f.update(t[k], gyro[k], accel[k])
 
-        timings[f"{mode} update() per sample"] = best_time(per_sample, args.repeats) / per_sample_n
+        runs[f"{mode} update() per sample"] = per_sample
+        counts[f"{mode} update() per sample"] = per_sample_n
+    timings = {name: seconds / counts[name] for name, seconds in best_times(runs, args.repeats).items()}
     reference = timings.get("VQF updateBatch (C++)")
-    print(f"{'path':36s}{'us/sample':>12s}{'x VQF batch':>14s}")
+    print(f"{'path':36s}{'us/sample':>12s}{'x VQF batch':>14s}{'speed-up':>10s}")
     for name, seconds in timings.items():
-        ratio = f"{seconds / reference:14.2f}" if reference else ""
+        ratio = f"{seconds / reference:14.2f}{reference / seconds:10.2f}" if reference else ""
         print(f"{name:36s}{1e6 * seconds:12.3f}{ratio}")
+    print(f"command: python benchmarks/speed.py --samples {n} --repeats {args.repeats}")
 
 
 if __name__ == "__main__":
