@@ -72,17 +72,28 @@ def test_the_defaults_column_is_what_evaluate_reports(tuned, capsys):
     assert report["bags"][0]["samples"] == evaluated["samples"]
 
 
-@pytest.mark.ros  # the node's parameter code (kf_handler) imports rclpy
-def test_the_params_file_is_accepted_by_the_node_and_reproduces_the_reported_error(tuned):
-    from uav_attitude_est.nodes.kf_handler import SPECS, kf_config
+@pytest.mark.ros  # the node itself, in process
+def test_the_node_takes_the_params_file_and_its_values_reproduce_the_reported_error(tuned):
+    from ros_harness import Harness
+
+    from uav_attitude_est.nodes.kf_estimator import KfEstimator
+    from uav_attitude_est.nodes.kf_handler import SPECS
 
     report, out = tuned
     with warnings.catch_warnings():
-        warnings.simplefilter("error")  # no unknown parameter either
+        warnings.simplefilter("error")  # no parameter the node does not have
         values = load_params_file(out, "kf_estimator", [s.name for s in SPECS])
-    config = kf_config(values)  # what the node and `replay --params-file` do with it
-    assert config.mode == "batista"
-    params = config.params["batista"]
+    loaded = Harness(args=["--ros-args", "--params-file", str(out)])  # as `ros2 run ... --params-file`
+    try:
+        node = KfEstimator(context=loaded.context)
+        for name, value in values.items():
+            got = node.get_parameter(name).value
+            assert list(got) == value if isinstance(value, list) else got == value, name
+        assert node.config.mode == "batista"
+        params = node.config.params["batista"]
+        node.destroy_node()
+    finally:
+        loaded.close()
     for name, value in report["tuned"].items():
         assert getattr(params, name) == value
     imu = read_imu(FIT_BAG)
