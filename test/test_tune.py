@@ -199,3 +199,21 @@ def test_a_number_without_a_dot_is_a_number_on_the_command_line():
 
     assert parse_param("accel_noise=1e-4") == ("accel_noise", 1e-4)  # YAML 1.1 alone reads it as a string
     assert parse_param("imu_frame=frd") == ("imu_frame", "frd")
+
+
+@pytest.mark.core
+def test_a_start_params_file_sets_the_start_and_its_other_values_are_kept(tmp_path, capsys):
+    start = tmp_path / "start.yaml"
+    start.write_text(
+        "kf_estimator:\n  ros__parameters:\n    mode: batista\n    frame_id: map\n    accel_lowpass_time: 2.0\n"
+        "    batista:\n      accel_noise: 0.5\n"
+    )
+    out = tmp_path / "t.yaml"
+    code, text, err = tune(capsys, FIT_BAG, "--params-file", start, "--max-evaluations", "4", "--out", out, "--json")
+    assert code == 0, err
+    report = json.loads(text)
+    assert report["start"]["accel_noise"] == 0.5
+    assert {"defaults", "start", "tuned"} <= set(report["bags"][0])
+    values = load_params_file(out, "kf_estimator")
+    assert values["frame_id"] == "map" and values["accel_lowpass_time"] == 2.0  # not fitted: as the start had them
+    assert values["batista.initial_bias_variance"] == 0.01  # not in the start file: the package default
