@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
+import math
 import sys
 import tempfile
 from pathlib import Path
@@ -53,6 +54,8 @@ def _yaml(value: object) -> str:
     """A parameter value as YAML that ROS reads back with its type (1e-08 alone is a string to YAML 1.1)."""
     if isinstance(value, (tuple, list)):
         return "[" + ", ".join(_yaml(v) for v in value) + "]"
+    if isinstance(value, float) and math.isinf(value):
+        return ".inf" if value > 0 else "-.inf"
     if isinstance(value, float):
         mantissa, _, exponent = repr(value).partition("e")
         return (mantissa if "." in mantissa else mantissa + ".0") + (f"e{exponent}" if exponent else "")

@@ -1,6 +1,6 @@
 """Bad IMU samples through KfHandler (the node's and replay's hot path): counted per cause, warned
 about per cause (throttled), never a non-finite estimate published, the estimate back once the input
-is sane (issue 10).
+is sane; `replay` reports them on one line (issue 10).
 
 The stream is exact physics (sim.rotating_body at 100 Hz: accel = R^T g, no linear acceleration),
 so after a fault the accelerometer alone gives the attitude again: the settled error is the
@@ -10,22 +10,31 @@ filter's usual (< 0.5 deg on this motion), not a tolerance of the fault.
 from __future__ import annotations
 
 import math
+import subprocess
+from collections import Counter
 
 import numpy as np
 import pytest
+from processes import cli
 from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import Imu
 
-from uav_attitude_est import MODES
+from uav_attitude_est import MODES, estimate
 from uav_attitude_est.core.rotations import inclination_error
+from uav_attitude_est.core.series import ImuSeries
 from uav_attitude_est.core.stamps import seconds_to_stamp
+from uav_attitude_est.core.status import SampleStatus
+from uav_attitude_est.data.bags import read_quaternions, write_bag
+from uav_attitude_est.data.topics import IMU_TOPIC
 from uav_attitude_est.nodes.kf_handler import ESTIMATE_NOT_FINITE, OUTPUT_TOPICS, WARNING_PERIOD, KfHandler, kf_config
 from uav_attitude_est.sim.rotating_body import rotating_body
 
 pytestmark = pytest.mark.ros  # rclpy's messages and serialization
 
 RATE = 100.0
-NOT_FINITE = "a value is not finite"
+NOT_FINITE = SampleStatus.NOT_FINITE.cause
+SATURATED, IMPLAUSIBLE = SampleStatus.GYRO_SATURATED.cause, SampleStatus.ACCEL_IMPLAUSIBLE.cause
+G = 9.80665
 
 
 def _message(t: float, gyro, accel) -> bytes:
@@ -37,9 +46,12 @@ def _message(t: float, gyro, accel) -> bytes:
     return serialize_message(msg)
 
 
-def _faults(k: int, gyro, accel) -> tuple[str | None, tuple, tuple]:
-    """The fault injected at sample k of the burst (cycling through the kinds), and its values."""
-    kind = k % 5
+KINDS = 8
+
+
+def _faults(k: int, gyro, accel) -> tuple[str, tuple, tuple]:
+    """The fault injected at sample k of the burst (cycling through the kinds), its cause, its values."""
+    kind = k % KINDS
     if kind == 0:
         return NOT_FINITE, (math.nan, gyro[1], gyro[2]), accel
     if kind == 1:
@@ -47,32 +59,38 @@ def _faults(k: int, gyro, accel) -> tuple[str | None, tuple, tuple]:
     if kind == 2:
         return NOT_FINITE, (-math.inf, math.nan, 0.0), (math.nan,) * 3
     if kind == 3:
-        return None, (1e300, gyro[1], gyro[2]), accel  # finite, absurd: overflows the state
-    return None, gyro, (1e200, -1e200, accel[2])
+        return SATURATED, (1e300, gyro[1], gyro[2]), accel  # finite, absurd: clipped to the range
+    if kind == 4:
+        return SATURATED, (gyro[0], -math.radians(2000.0), gyro[2]), accel  # at the default range
+    if kind == 5:
+        return IMPLAUSIBLE, gyro, (1e200, -1e200, accel[2])
+    if kind == 6:
+        return IMPLAUSIBLE, gyro, (0.0, 0.0, 0.0)  # an all-zero dropout
+    return IMPLAUSIBLE, gyro, (0.0, 9.0 * G, 0.0)  # above accel_max_g (8 g)
 
 
-def _run(mode: str, burst: slice) -> tuple[KfHandler, dict, np.ndarray, list, np.ndarray]:
+def _run(mode: str, burst: slice, **params) -> tuple[KfHandler, Counter, np.ndarray, list, np.ndarray]:
     """Feed 30 s of rotating_body with every sample in `burst` replaced by a fault."""
     rec = rotating_body(RATE, 30.0)
     t = 1000.0 + rec.t
-    handler = KfHandler(kf_config({"mode": mode}))
-    expected_not_finite = 0
+    handler = KfHandler(kf_config({"mode": mode, **params}))
+    injected: Counter[str] = Counter()
     published = []  # (index, outputs) of samples that gave outputs
     for k in range(len(t)):
         gyro, accel = rec.gyro[k], rec.accel[k]
         if burst.start <= k < burst.stop:
             cause, gyro, accel = _faults(k - burst.start, gyro, accel)
-            expected_not_finite += cause == NOT_FINITE
+            injected[cause] += 1
         outputs = handler.handle_cdr(_message(t[k], gyro, accel))
         if outputs is not None:
             published.append((k, outputs))
-    counts = {"fed": len(t), "published": len(published), "not_finite": expected_not_finite}
+    injected["fed"], injected["published"] = len(t), len(published)
     index = np.array([k for k, _ in published])
     messages = [
         [deserialize_message(d, msg_type) for d, msg_type in zip(out, OUTPUT_TOPICS.values(), strict=True)]
         for _, out in published
     ]
-    return handler, counts, index, messages, rec.reference
+    return handler, injected, index, messages, rec.reference
 
 
 def _values(outputs) -> list[float]:
@@ -85,26 +103,44 @@ def _values(outputs) -> list[float]:
 
 @pytest.mark.parametrize("mode", MODES)
 def test_a_burst_of_garbage_is_counted_never_published_and_the_estimate_recovers(mode):
-    burst = slice(1000, 1100)  # 1 s of faults of every kind, 10 s in
-    handler, counts, index, messages, reference = _run(mode, burst)
-    # every sample is published or counted as refused, by cause
-    assert counts["published"] + handler.refused == counts["fed"]
-    assert handler.refused_by_cause[NOT_FINITE] == counts["not_finite"] == 60
-    assert handler.refused_by_cause[ESTIMATE_NOT_FINITE] >= 1  # the absurd finite values overflowed it
-    assert set(handler.refused_by_cause) == {NOT_FINITE, ESTIMATE_NOT_FINITE}
+    burst = slice(1000, 1000 + 13 * KINDS)  # 1 s of faults of every kind, 10 s in
+    handler, injected, index, messages, reference = _run(mode, burst)
+    # non-finite samples are refused, the others published with the correction skipped: each counted
+    # by its cause, equal to what was injected
+    assert injected["published"] + handler.refused == injected["fed"]
+    assert injected[NOT_FINITE] == 39 and dict(handler.refused_by_cause) == {NOT_FINITE: 39}
+    assert dict(handler.flagged_by_cause) == {SATURATED: injected[SATURATED], IMPLAUSIBLE: injected[IMPLAUSIBLE]}
+    assert handler.restarts == 0
     # nothing non-finite published (a mode that does not estimate the gyro bias publishes NaN there:
     # documented as "not estimated", the same on every sample)
     bias_estimated = {"scalar": 0, "augmented": 2, "batista": 3}.get(mode, 3)
     for outputs in messages:
         values = _values(outputs)
         assert all(math.isfinite(v) for v in values[: len(values) - 3 + bias_estimated]), values
-    # below 1 deg again within 5 s of the burst's end: what is left then is the filter forgetting
-    # the accelerometer of 1e200 m/s^2 that scalar and augmented took as a measurement (finite; an
-    # |a| range check in the core refuses it); batista is back at once
+    # below 1 deg again within 5 s of the burst's end: the error left then is the gyro having
+    # been integrated clipped at its range during the burst, and corrected away at the filter's rate
     q = np.array([[m[0].quaternion.x, m[0].quaternion.y, m[0].quaternion.z, m[0].quaternion.w] for m in messages])
     error = np.degrees(inclination_error(q, reference[index]))
     after = index >= burst.stop + 5 * RATE
     assert error[after].mean() < 0.5 and error[after].max() < 1.0, (error[after].mean(), error[after].max())
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_with_the_range_checks_off_an_absurd_gyro_restarts_the_filter_unpublished(mode):
+    # gyro_range inf (a user's choice): a gyro of 1e300 rad/s overflows the state; never published,
+    # the filter starts again from the next sample
+    burst = slice(1000, 1001)
+    rec = rotating_body(RATE, 12.0)
+    handler = KfHandler(kf_config({"mode": mode, "gyro_range": math.inf}))
+    published = 0
+    for k in range(len(rec.t)):
+        gyro = (1e300, 0.0, 0.0) if burst.start <= k < burst.stop else rec.gyro[k]
+        outputs = handler.handle_cdr(_message(1000.0 + rec.t[k], gyro, rec.accel[k]))
+        if outputs is not None:
+            published += 1
+            attitude = deserialize_message(outputs[0], OUTPUT_TOPICS["attitude_est"])
+            assert math.isfinite(attitude.quaternion.w)
+    assert dict(handler.refused_by_cause) == {ESTIMATE_NOT_FINITE: 1} and published == len(rec.t) - 1
 
 
 def test_warnings_per_cause_throttled():
@@ -122,3 +158,25 @@ def test_warnings_per_cause_throttled():
     later = handler.warnings(now=100.0 + WARNING_PERIOD)
     assert later == [f"2 IMU sample(s) refused so far: {NOT_FINITE}; last: {handler.last_error}"]
     assert handler.warnings(now=200.0) == []  # nothing new since
+
+
+def test_replay_reports_bad_samples_per_cause_on_one_line_and_writes_the_rest(tmp_path):
+    rec = rotating_body(RATE, 5.0)
+    t, gyro, accel = 1000.0 + rec.t, rec.gyro.copy(), rec.accel.copy()
+    gyro[100, 0] = math.nan
+    accel[200] = 0.0  # an all-zero dropout: published, correction skipped
+    t[300] = t[299]  # a repeated stamp
+    bag = write_bag(tmp_path / "in", imu={IMU_TOPIC: ImuSeries(t, gyro, accel, "imu_link")})
+    result = subprocess.run(cli("replay", str(bag), str(tmp_path / "out")), capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    report = [line for line in result.stderr.splitlines() if line.startswith("replay: IMU samples")]
+    assert report == [
+        "replay: IMU samples refused 2 (1 a value is not finite; 1 its stamp is not after the previous sample's), "
+        f"flagged 1 (1 {IMPLAUSIBLE})"
+    ]
+    # what was published is estimate()'s rows of the samples taken, bit for bit
+    batch = estimate(t, gyro, accel)
+    taken = batch.status >= 0
+    assert batch.count(SampleStatus.ACCEL_IMPLAUSIBLE) == 1 and np.count_nonzero(~taken) == 2
+    _, q = read_quaternions(tmp_path / "out", "/attitude_est")
+    np.testing.assert_array_equal(q, batch.quaternion[taken])

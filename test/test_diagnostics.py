@@ -11,6 +11,7 @@ import math
 import numpy as np
 import pytest
 
+from uav_attitude_est.core.status import SampleStatus
 from uav_attitude_est.nodes.diagnostics import (
     ERROR,
     INPUT_TIMEOUT,
@@ -30,13 +31,14 @@ def _feed(monitor: InputMonitor, arrivals, stamps) -> None:
         monitor.add(arrival, stamp)
 
 
-def _running_filter(refused=None, restarts=0, trace=0.02) -> FilterFigures:
+def _running_filter(refused=None, restarts=0, trace=0.02, flagged=None) -> FilterFigures:
     return FilterFigures(
         mode="batista",
         ready=True,
         queued=0,
         dropped_at_start=0,
         refused=refused or {},
+        flagged=flagged or {},
         restarts=restarts,
         gyro_bias=(0.01, -0.02, 0.005),
         gyro_bias_std=(0.001, 0.001, 0.002),
@@ -100,9 +102,23 @@ def test_kf_estimator_warns_of_new_refusals_and_restarts_only_in_their_period():
 
 
 @pytest.mark.core
+def test_kf_estimator_warns_of_samples_published_with_the_correction_skipped():
+    diagnostics = KfEstimatorDiagnostics("kf_estimator", "/imu/data_raw")
+    monitor = InputMonitor(now=0.0)
+    saturated = SampleStatus.GYRO_SATURATED.cause
+    statuses = []
+    for t, flagged in [(1.0, {}), (2.0, {saturated: 4}), (3.0, {saturated: 4})]:
+        _feed(monitor, t - 1.0 + np.arange(100) * 0.01, 1000.0 + t + np.arange(100) * 0.01)
+        statuses.append(diagnostics.status("imu_link", monitor.take(now=t), _running_filter(flagged=flagged)))
+    assert [s.level for s in statuses] == [OK, WARN, OK]
+    assert statuses[1].message == f"4 samples flagged in the last period (4 {saturated})"
+    assert statuses[2].values[f"samples flagged: {saturated}"] == "4" and statuses[2].values["samples refused"] == "0"
+
+
+@pytest.mark.core
 def test_kf_estimator_before_input_while_compiling_and_a_broken_covariance():
     diagnostics = KfEstimatorDiagnostics("kf_estimator", "/imu/data_raw")
-    compiling = FilterFigures("batista", False, 40, 0, {}, 0, (math.nan,) * 3, (math.nan,) * 3, math.nan)
+    compiling = FilterFigures("batista", False, 40, 0, {}, {}, 0, (math.nan,) * 3, (math.nan,) * 3, math.nan)
     monitor = InputMonitor(now=0.0)
     first = diagnostics.status("", monitor.take(now=1.0), compiling)
     assert first.level == WARN

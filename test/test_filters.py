@@ -12,6 +12,7 @@ from uav_attitude_est.core.modes import seed_filter_params
 from uav_attitude_est.core.params import SEED_FILTER_COMMON
 from uav_attitude_est.core.params import STANDARD_GRAVITY as GRAVITY
 from uav_attitude_est.core.rotations import inclination_error, roll_pitch_from_quaternion, tilt_quaternion
+from uav_attitude_est.core.status import SampleStatus
 from uav_attitude_est.sim.rotating_body import rotating_body
 
 pytestmark = pytest.mark.core
@@ -187,20 +188,24 @@ def test_frd_imu_gives_the_same_attitude_in_its_own_convention(mode):
 @pytest.mark.parametrize("mode", MODES)
 def test_bad_samples_are_refused_and_change_nothing(mode):
     f = make_filter(mode)
-    f.update(0.0, [0, 0, 0], [0, 0, GRAVITY])
-    f.update(0.01, [0.1, 0, 0], [0, 0.5, GRAVITY])
-    before = f.state.tobytes()
-    for t, gyro, accel in [
-        (0.02, [np.nan, 0, 0], [0, 0, 9.8]),
-        (0.02, [0, 0, 0], [0, np.inf, 9.8]),
-        (0.01, [0, 0, 0], [0, 0, 9.8]),
-        (0.005, [0, 0, 0], [0, 0, 9.8]),
+    assert f.update(0.0, [0, 0, 0], [0, 0, GRAVITY]) == SampleStatus.STARTED
+    assert f.update(0.01, [0.1, 0, 0], [0, 0.5, GRAVITY]) == SampleStatus.UPDATED
+    before, outputs = f.state.tobytes(), (f.quaternion, f.tilt_covariance, f.gyro_bias)
+    for t, gyro, accel, status in [
+        (0.02, [np.nan, 0, 0], [0, 0, 9.8], SampleStatus.NOT_FINITE),
+        (0.02, [0, 0, 0], [0, np.inf, 9.8], SampleStatus.NOT_FINITE),
+        (np.nan, [0, 0, 0], [0, 0, 9.8], SampleStatus.NOT_FINITE),
+        (0.01, [0, 0, 0], [0, 0, 9.8], SampleStatus.TIME_NOT_INCREASING),
+        (0.005, [0, 0, 0], [0, 0, 9.8], SampleStatus.TIME_NOT_INCREASING),
     ]:
-        with pytest.raises(ValueError, match="refused"):
-            f.update(t, gyro, accel)
+        assert f.update(t, gyro, accel) == status and status.refused
     assert f.state.tobytes() == before
-    with pytest.raises(ValueError, match="sample 1 "):
-        estimate([0.0, 0.0], np.zeros((2, 3)), np.ones((2, 3)), mode=mode)
+    for now, then in zip((f.quaternion, f.tilt_covariance, f.gyro_bias), outputs, strict=True):
+        np.testing.assert_array_equal(now, then)
+    # in batch: a row for every sample, the refused one repeating the estimate before it
+    e = estimate([0.0, 0.0], np.zeros((2, 3)), [[0, 0, GRAVITY]] * 2, mode=mode)
+    assert e.status.tolist() == [SampleStatus.STARTED, SampleStatus.TIME_NOT_INCREASING]
+    np.testing.assert_array_equal(e.quaternion[1], e.quaternion[0])
 
 
 def test_parameters_are_checked_with_their_names():

@@ -41,7 +41,7 @@ def set_state(state, roll, pitch, gyro_bias, accel_norm):
 def step(state, scratch, p, t, gyro, accel):
     status, dt = km.prepare_inputs(state, scratch, p, t, gyro, accel)
     measured = km.flu_roll_pitch(scratch.a_now)
-    if status == km.FIRST_SAMPLE:
+    if status == km.STARTED or status == km.REINITIALISED:
         state.roll_pitch[0], state.roll_pitch[1] = measured
     elif status == km.UPDATED:
         gain = 1.0 - math.exp(-dt / p.smoothing_time)
@@ -63,13 +63,11 @@ def update(state, scratch, p, t, gyro, accel):
 
 
 @njit
-def run_batch(state, scratch, p, t, gyro, accel, out_roll_pitch, out_quaternion, out_bias, out_cov):
+def run_batch(state, scratch, p, t, gyro, accel, out_roll_pitch, out_quaternion, out_bias, out_cov, out_status):
     for k in range(t.shape[0]):
-        status = update(state, scratch, p, t[k], gyro[k], accel[k])
-        if status < 0:
-            return k, status
-        read(state, p, out_roll_pitch[k], out_quaternion[k], out_bias[k], out_cov[k])
-    return -1, 0
+        out_status[k] = update(state, scratch, p, t[k], gyro[k], accel[k])
+        if state[0].initialized:
+            read(state, p, out_roll_pitch[k], out_quaternion[k], out_bias[k], out_cov[k])
 
 
 def noise_parameters(stats: NoiseStatistics) -> dict[str, object]:

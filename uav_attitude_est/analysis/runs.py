@@ -20,6 +20,7 @@ from uav_attitude_est.core.inclinometer import roll_pitch_from_accel
 from uav_attitude_est.core.params import COMMON_FIELDS, CommonParams
 from uav_attitude_est.core.rotations import tilt_quaternion
 from uav_attitude_est.core.series import ImuSeries
+from uav_attitude_est.core.status import SampleStatus
 
 RUNNABLE = (*modes.names(), "inclinometer")  # the registered modes when this module was imported
 
@@ -78,6 +79,9 @@ def run_mode(imu: ImuSeries, mode: str, params: dict[str, Any] | None = None) ->
             pitch=pitch,
             gyro_bias=np.full((n, 3), np.nan),
             tilt_covariance=np.full((n, 2, 2), np.nan),
+            status=np.where(
+                np.isfinite(roll) & np.isfinite(pitch), SampleStatus.UPDATED, SampleStatus.NOT_FINITE
+            ).astype(np.int8),
             mode=mode,
             params=common,
         )

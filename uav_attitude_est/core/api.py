@@ -14,19 +14,20 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from uav_attitude_est.core import kinematics, modes, smoother
+from uav_attitude_est.core import modes, smoother
 from uav_attitude_est.core.frames import vectors_in_frame
 from uav_attitude_est.core.params import STANDARD_GRAVITY, CommonParams
-
-_REFUSED = {
-    kinematics.NOT_FINITE: "a value is not finite",
-    kinematics.TIME_NOT_INCREASING: "its stamp is not after the previous sample's",
-}
+from uav_attitude_est.core.status import BY_CODE, SampleStatus
 
 
 @dataclass(frozen=True)
 class Estimate:
-    """Batch estimates, one row per input sample."""
+    """Batch estimates, one row per input sample, and what the filter did with each (`status`).
+
+    A refused sample's row (status < 0) repeats the previous estimate. Rows before the first sample
+    taken (leading refused samples: non-finite, or an implausible accelerometer to start from) have
+    no estimate: NaN, their status says why. From the first sample taken on every row is finite
+    (gyro_bias NaN where the mode does not estimate it, on every row)."""
 
     t: NDArray[np.float64]  # (N,) s
     quaternion: NDArray[np.float64]  # (N, 4) x, y, z, w: IMU to z-up world, zero yaw
@@ -34,8 +35,13 @@ class Estimate:
     pitch: NDArray[np.float64]  # (N,) rad
     gyro_bias: NDArray[np.float64]  # (N, 3) rad/s, NaN where the mode does not estimate it
     tilt_covariance: NDArray[np.float64]  # (N, 2, 2) rad^2, of roll and pitch
+    status: NDArray[np.int8]  # (N,) SampleStatus codes (core/status.py)
     mode: str
     params: CommonParams
+
+    def count(self, status: SampleStatus) -> int:
+        """How many samples got `status`."""
+        return int(np.count_nonzero(self.status == status))
 
 
 def _inputs(t: ArrayLike, gyro: ArrayLike, accel: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -52,12 +58,14 @@ class AttitudeFilter:
     """A filter fed one IMU sample at a time (`update`) or many (`update_batch`).
 
     `update(t, gyro, accel)`: t in s (header stamp), gyro (3,) rad/s, accel (3,) m/s^2, in the
-    IMU's axes (`params.imu_frame`). The first sample initializes the state from the
-    accelerometer (the inclinometer, eqs. 1-2) and the `gyro_bias` parameter. A sample with a
-    non-finite value, or a stamp not after the previous one, raises ValueError and leaves the
-    state unchanged. After an update: `roll`, `pitch` (rad), `quaternion` (x, y, z, w; IMU to
-    z-up world, zero yaw), `gyro_bias` (rad/s, NaN where the mode does not estimate it),
-    `tilt_covariance` (2x2, rad^2, of roll and pitch); `state` is the mode's state record.
+    IMU's axes (`params.imu_frame`); returns the sample's `SampleStatus` (core/status.py), never
+    raises on data. The first sample taken initializes the state from the accelerometer (the
+    inclinometer, eqs. 1-2) and the `gyro_bias` parameter. A refused sample (negative status: a
+    non-finite value, a stamp not after the previous one, no plausible accelerometer to start
+    from) leaves the state and the outputs unchanged. After an update: `roll`, `pitch` (rad),
+    `quaternion` (x, y, z, w; IMU to z-up world, zero yaw), `gyro_bias` (rad/s, NaN where the
+    mode does not estimate it), `tilt_covariance` (2x2, rad^2, of roll and pitch); `state` is
+    the mode's state record.
     """
 
     def __init__(self, mode: str, params: CommonParams | None = None) -> None:
@@ -77,27 +85,36 @@ class AttitudeFilter:
             raise TypeError(f"params for mode {self.mode!r} must be {self.spec.params.__name__}")
         return self.spec.pack(params)
 
-    def update(self, t: float, gyro: ArrayLike, accel: ArrayLike) -> None:
+    def update(self, t: float, gyro: ArrayLike, accel: ArrayLike) -> SampleStatus:
         gyro = np.asarray(gyro, dtype=float)
         accel = np.asarray(accel, dtype=float)
         status = self.spec.update(self._state, self._scratch, self._packed, float(t), gyro, accel)
-        if status < 0:
-            raise ValueError(f"IMU sample at t = {float(t)!r} s refused: {_REFUSED[status]}")
-        self._read()
+        if status >= 0:
+            self._read()
+        return BY_CODE[status]
 
     def update_batch(self, t: ArrayLike, gyro: ArrayLike, accel: ArrayLike) -> Estimate:
-        """`update` for every sample (t (N,) s, gyro and accel (N, 3)), compiled: the estimates per
-        sample. Raises ValueError naming the first sample refused (the state then is that before it)."""
+        """`update` for every sample (t (N,) s, gyro and accel (N, 3)), compiled: the estimates and
+        the status per sample (`Estimate`). Raises only on wrong shapes, never on data."""
         t, gyro, accel = _inputs(t, gyro, accel)
         n = len(t)
-        roll_pitch, quaternion = np.empty((n, 2)), np.empty((n, 4))
-        gyro_bias, tilt_covariance = np.empty((n, 3)), np.empty((n, 2, 2))
-        index, status = self.spec.run_batch(
-            self._state, self._scratch, self._packed, t, gyro, accel, roll_pitch, quaternion, gyro_bias, tilt_covariance
+        roll_pitch, quaternion = np.full((n, 2), np.nan), np.full((n, 4), np.nan)
+        gyro_bias, tilt_covariance = np.full((n, 3), np.nan), np.full((n, 2, 2), np.nan)
+        status = np.empty(n, np.int8)
+        self.spec.run_batch(
+            self._state,
+            self._scratch,
+            self._packed,
+            t,
+            gyro,
+            accel,
+            roll_pitch,
+            quaternion,
+            gyro_bias,
+            tilt_covariance,
+            status,
         )
-        if index >= 0:
-            raise ValueError(f"sample {index} (t = {float(t[index])!r} s) refused: {_REFUSED[status]}")
-        if n > 0:
+        if n > 0 and self.initialized:
             self._read()
         return Estimate(
             t=t,
@@ -106,6 +123,7 @@ class AttitudeFilter:
             pitch=roll_pitch[:, 1],
             gyro_bias=gyro_bias,
             tilt_covariance=tilt_covariance,
+            status=status,
             mode=self.mode,
             params=self.params,
         )
@@ -118,15 +136,18 @@ class AttitudeFilter:
         roll: float | None = None,
         pitch: float | None = None,
         gyro_bias: ArrayLike | None = None,
-    ) -> None:
+    ) -> SampleStatus:
         """Start (or restart) from this sample with a given initial state instead of the defaults.
 
         Roll and pitch (rad, in the IMU's convention) replace the first inclinometer angles, and
         gyro_bias (rad/s, IMU axes) the `gyro_bias` parameter as the initial bias estimate; what
-        is None keeps its default. The initial covariance is the parameters' P(0).
+        is None keeps its default. The initial covariance is the parameters' P(0). Returns the
+        sample's status: if it is refused (negative), the filter is left unstarted.
         """
         self.reset()
-        self.update(t, gyro, accel)
+        status = self.update(t, gyro, accel)
+        if status.refused:
+            return status
         frame = self.params.imu_frame
         roll = self.roll if roll is None else float(roll)
         pitch = self.pitch if pitch is None else float(pitch)
@@ -135,6 +156,7 @@ class AttitudeFilter:
         norm = float(np.linalg.norm(self._state[0]["a_prev"]))
         self.spec.set_state(self._state[0], roll, flu_pitch, bias, norm)
         self._read()
+        return status
 
     def _read(self) -> None:
         self.spec.read(
@@ -222,15 +244,16 @@ def estimate(
     smooth: bool = False,
     **params: Any,
 ) -> Estimate:
-    """Roll, pitch, tilt quaternion and gyro bias of a whole recording.
+    """Roll, pitch, tilt quaternion and gyro bias of a whole recording, and each sample's status.
 
     t (N,) s, gyro (N, 3) rad/s, accel (N, 3) m/s^2 in the IMU's axes (`imu_frame`, FLU by
     default). `params` are the mode's parameters by name (the mode's record,
     `uav_attitude_est.core.modes`); the defaults are the package's (the ROS node's). Gives the same
     numbers as feeding the samples one by one to `make_filter(mode, **params).update`. `initial`:
     keyword arguments of `AttitudeFilter.initialize` (`roll`, `pitch`, `gyro_bias`) for the first
-    sample; by default the state starts from the first accelerometer sample. Raises ValueError
-    naming the first sample that a filter refuses (non-finite value, stamp not increasing).
+    sample taken; by default the state starts from its accelerometer. Returns a row for every
+    sample (`Estimate`: refused samples repeat the previous estimate, `status` says what was done
+    with each); raises only on wrong shapes or parameters, never on the data.
     `smooth=True`: offline, every estimate from the whole recording (the past and the future), the
     two-filter smoother of `core/smoother.py`; refused samples are then skipped, their rows repeat the
     last accepted sample's estimate (NaN before the first), and `initial` is not available.
@@ -240,37 +263,48 @@ def estimate(
     if smooth:
         if initial is not None:
             raise ValueError("initial is for the causal filter: the smoother starts both of its filters from the data")
-        _, out = smoother.smooth(t, gyro, accel, mode, f.params)
+        status, out = smoother.smooth(t, gyro, accel, mode, f.params)
         roll_pitch = out["roll_pitch"]
         return Estimate(
-            t,
-            out["quaternion"],
-            roll_pitch[:, 0],
-            roll_pitch[:, 1],
-            out["gyro_bias"],
-            out["tilt_covariance"],
-            mode,
-            f.params,
+            t=t,
+            quaternion=out["quaternion"],
+            roll=roll_pitch[:, 0],
+            pitch=roll_pitch[:, 1],
+            gyro_bias=out["gyro_bias"],
+            tilt_covariance=out["tilt_covariance"],
+            status=status.astype(np.int8),
+            mode=mode,
+            params=f.params,
         )
-    if initial is None or len(t) == 0:
+    if initial is None:
         return f.update_batch(t, gyro, accel)
-    try:
-        f.initialize(t[0], gyro[0], accel[0], **initial)
-    except ValueError as error:
-        raise ValueError(f"sample 0: {error}") from None
+    # the first sample taken starts from `initial`; the refused ones before it have no estimate (NaN)
+    n = len(t)
+    status = np.empty(n, np.int8)
+    start = 0
+    while start < n:
+        status[start] = f.initialize(t[start], gyro[start], accel[start], **initial)
+        if status[start] >= 0:
+            break
+        start += 1
     first = (f.quaternion, f.roll, f.pitch, f.gyro_bias, f.tilt_covariance)
-    try:
-        rest = f.update_batch(t[1:], gyro[1:], accel[1:])
-    except ValueError as error:  # name the sample by its index in t
-        index = int(str(error).split()[1])
-        raise ValueError(str(error).replace(f"sample {index}", f"sample {index + 1}", 1)) from None
+    rest = f.update_batch(t[start + 1 :], gyro[start + 1 :], accel[start + 1 :])
+    status[start + 1 :] = rest.status
+
+    def rows(first_row: Any, later: np.ndarray) -> np.ndarray:
+        out = np.full((n, *later.shape[1:]), np.nan)
+        out[start : start + 1] = first_row  # nothing if no sample was taken
+        out[start + 1 :] = later
+        return out
+
     return Estimate(
         t=t,
-        quaternion=np.vstack([first[0], rest.quaternion]),
-        roll=np.concatenate([[first[1]], rest.roll]),
-        pitch=np.concatenate([[first[2]], rest.pitch]),
-        gyro_bias=np.vstack([first[3], rest.gyro_bias]),
-        tilt_covariance=np.concatenate([first[4][None], rest.tilt_covariance]),
+        quaternion=rows(first[0], rest.quaternion),
+        roll=rows(first[1], rest.roll),
+        pitch=rows(first[2], rest.pitch),
+        gyro_bias=rows(first[3], rest.gyro_bias),
+        tilt_covariance=rows(first[4], rest.tilt_covariance),
+        status=status,
         mode=mode,
         params=f.params,
     )

@@ -28,13 +28,14 @@ import numpy as np
 
 from uav_attitude_est.core.frames import FLU_FROM_FRD_MATRIX
 from uav_attitude_est.core.jit import njit
+from uav_attitude_est.core.status import SampleStatus
 
 # Gyro bias output of a mode that does not estimate it (a compile-time constant for numba).
 NOT_ESTIMATED = np.full(3, np.nan)
 
-# An accelerometer reading beyond this (m/s^2, about 100 g, above any MEMS accelerometer's range) is
-# not taken into the accelerometer low-pass (`lowpass_accel`): it would stay in it for many time constants.
-IMPLAUSIBLE_ACCEL = 1000.0
+# Below this fraction of `gravity` an accelerometer reading is not a gravity direction (an all-zero
+# dropout, free fall): its correction is skipped (status.py).
+ACCEL_MIN_G = 0.1
 
 # Below this rotation angle (rad) over one step, series replace the closed forms: no 0/0, and no
 # sin/cos calls at the usual rates (0.1 rad is 20 rad/s at 200 Hz). The series stop at the 8th
@@ -182,6 +183,7 @@ INPUT_SCRATCH_FIELDS = [
     ("w_mean", np.float64, 3),  # rad/s, mean gyro rate over the interval (FLU)
     ("a_mean", np.float64, 3),  # m/s^2, mean accelerometer reading over the interval (FLU)
     ("a_measured", np.float64, 3),  # m/s^2, what the correction uses: a_now or its low-pass (FLU)
+    ("accel_plausible", np.bool_),  # False: a_now is the last plausible reading, not this sample's
 ]
 # The head of every mode's packed parameters: the common parameters, in the filter's axes.
 COMMON_PARAMS_FIELDS = [
@@ -191,6 +193,10 @@ COMMON_PARAMS_FIELDS = [
     ("gyro_bias", np.float64, 3),  # rad/s, FLU axes (turned once here, not in every step)
     ("gyro_ending", np.bool_),  # gyro_interval == 'ending'
     ("accel_lowpass_time", np.float64),  # s, 0: the accelerometer as it is
+    ("accel_min_sq", np.float64),  # (m/s^2)^2: |a|^2 below it is implausible (ACCEL_MIN_G * gravity)^2
+    ("accel_max_sq", np.float64),  # (m/s^2)^2: |a|^2 above it is implausible (accel_max_g * gravity)^2
+    ("gyro_range", np.float64),  # rad/s: |w| at or above it on an axis is saturated
+    ("max_gap", np.float64),  # s: a longer interval re-initialises the attitude
 ]
 
 
@@ -209,6 +215,10 @@ def pack_common(params, packed: np.ndarray) -> None:
     packed["gyro_bias"] = sign * np.asarray(params.gyro_bias, dtype=float)
     packed["gyro_ending"] = params.gyro_interval == "ending"
     packed["accel_lowpass_time"] = params.accel_lowpass_time
+    packed["accel_min_sq"] = (ACCEL_MIN_G * params.gravity) ** 2
+    packed["accel_max_sq"] = (params.accel_max_g * params.gravity) ** 2
+    packed["gyro_range"] = params.gyro_range
+    packed["max_gap"] = params.max_gap
 
 
 def pack(params, dtype: np.dtype) -> np.ndarray:
@@ -221,48 +231,83 @@ def pack(params, dtype: np.dtype) -> np.ndarray:
     return packed
 
 
-# Step status codes (negative: the sample was refused and the state is unchanged).
-FIRST_SAMPLE, UPDATED, NOT_FINITE, TIME_NOT_INCREASING = 1, 0, -1, -2
+# SampleStatus codes (status.py) as plain ints: compile-time constants in the compiled steps.
+UPDATED, STARTED, REINITIALISED = int(SampleStatus.UPDATED), int(SampleStatus.STARTED), int(SampleStatus.REINITIALISED)
+GYRO_SATURATED, ACCEL_IMPLAUSIBLE = int(SampleStatus.GYRO_SATURATED), int(SampleStatus.ACCEL_IMPLAUSIBLE)
+NOT_FINITE, TIME_NOT_INCREASING = int(SampleStatus.NOT_FINITE), int(SampleStatus.TIME_NOT_INCREASING)
+NO_START = int(SampleStatus.NO_START)
 
 
 @njit
 def prepare_inputs(state, scratch, p, t, gyro, accel):
-    """Check a sample, turn it into calibrated FLU inputs, and return (status, dt).
+    """Check a sample, turn it into calibrated FLU inputs, and return (status, dt): a SampleStatus
+    code (status.py, where each is defined) and the interval since the last sample (0 on a start).
 
     Writes into `scratch` the calibrated FLU accelerometer reading at t (also as `a_measured`) and,
-    from the second sample on, the interval's mean gyro rate (`gyro_interval`, see the module
-    docstring) and mean accelerometer reading (trapezoidal); then remembers the sample in `state`.
-    The first sample also starts the accelerometer low-pass. A refused sample (non-finite values,
-    stamp not after the previous one) changes nothing.
+    on an update, the interval's mean gyro rate (`gyro_interval`, see the module docstring) and
+    mean accelerometer reading (trapezoidal); then remembers the sample in `state`. A start
+    (STARTED, REINITIALISED) also starts the accelerometer low-pass. A saturated gyro reading is
+    clipped to +-gyro_range; an implausible accelerometer reading is replaced by the last plausible
+    one (`accel_plausible` False), so nothing from it reaches the model; a saturated sample restarts
+    the low-pass (it was turned with the clipped rate). A refused sample (negative status) changes
+    nothing.
     """
     if not math.isfinite(t):
         return NOT_FINITE, 0.0
     for i in range(3):
         if not (math.isfinite(gyro[i]) and math.isfinite(accel[i])):
             return NOT_FINITE, 0.0
-    first = not state.initialized
-    dt = 0.0 if first else t - state.t_prev
-    if not first and not dt > 0.0:
+    dt = t - state.t_prev
+    if state.initialized and not dt > 0.0:
         return TIME_NOT_INCREASING, 0.0
-    a_now, w_prev, a_prev = scratch.a_now, state.w_prev, state.a_prev
-    w_mean, a_mean = scratch.w_mean, scratch.a_mean
     sign, bias = p.imu_sign, p.accel_bias
+    a_now, w_prev, a_prev = scratch.a_now, state.w_prev, state.a_prev
+    a_squared = 0.0
     for i in range(3):
         a_now[i] = sign[i] * (accel[i] - bias[i])
+        a_squared += a_now[i] * a_now[i]
+    plausible = p.accel_min_sq <= a_squared <= p.accel_max_sq
+    start = not state.initialized or dt > p.max_gap
+    if start and not plausible:
+        return NO_START, 0.0
+    status = UPDATED if plausible else ACCEL_IMPLAUSIBLE
+    if start:
+        status = STARTED if not state.initialized else REINITIALISED
+        dt = 0.0
+    scratch.accel_plausible = plausible
+    w_mean, a_mean, gyro_range = scratch.w_mean, scratch.a_mean, p.gyro_range
+    for i in range(3):
+        if not plausible:
+            a_now[i] = a_prev[i]
         w_now = sign[i] * gyro[i]
+        if not -gyro_range < w_now < gyro_range:
+            w_now = gyro_range if w_now > 0.0 else -gyro_range
+            if not start:
+                status = GYRO_SATURATED
+                # the low-pass was turned by the clipped rate too: it restarts from this reading
+                state.lowpass_elapsed = 0.0
         scratch.a_measured[i] = a_now[i]
-        if first:
+        if start:
             state.a_lowpass[i] = a_now[i]
         else:
             w_mean[i] = w_now if p.gyro_ending else 0.5 * (w_prev[i] + w_now)
             a_mean[i] = 0.5 * (a_prev[i] + a_now[i])
         w_prev[i] = w_now
         a_prev[i] = a_now[i]
-    if first:
+    if start:
         state.lowpass_elapsed = 0.0
     state.t_prev = t
     state.initialized = True
-    return (FIRST_SAMPLE if first else UPDATED), dt
+    return status, dt
+
+
+@njit
+def saturation_variance(p, dt):
+    """Variance (rad^2) added to each tilt angle for a saturated gyro sample (status.py): the body
+    turned at least gyro_range for dt, by how much more is unknown; one more range's worth of turn
+    (gyro_range dt) is taken as its standard deviation, so the next corrections trust the
+    accelerometer again rather than the integrated gyro."""
+    return (p.gyro_range * dt) ** 2
 
 
 @njit
@@ -288,9 +333,8 @@ def lowpass_accel(state, scratch, p, rate, dt):
     rotate_gravity(rate, dt, lowpass, lowpass)
     state.lowpass_elapsed += dt
     weight = max(dt / state.lowpass_elapsed, 1.0 - math.exp(-dt / time_constant))
-    a = scratch.a_now
-    if a[0] * a[0] + a[1] * a[1] + a[2] * a[2] > IMPLAUSIBLE_ACCEL * IMPLAUSIBLE_ACCEL:
-        weight = 0.0  # garbage, not a measurement: the low-pass would remember it for many T
+    if not scratch.accel_plausible:
+        weight = 0.0  # not a measurement (status.py): the low-pass would remember it for many T
     for i in range(3):
         lowpass[i] += weight * (scratch.a_now[i] - lowpass[i])
         scratch.a_measured[i] = lowpass[i]

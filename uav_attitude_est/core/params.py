@@ -167,6 +167,36 @@ class CommonParams:
         minimum=0.0,
     )
 
+    accel_max_g: float = spec(
+        8.0,
+        "g",
+        "an accelerometer reading above this many `gravity` (or below 0.1 g: an all-zero dropout, free "
+        "fall) is not a gravity direction: the correction is skipped, the reading is not low-passed. "
+        "inf: no upper check",
+        minimum=1.0,
+        exclusive_minimum=True,
+        finite=False,
+    )
+    gyro_range: float = spec(
+        math.radians(2000.0),
+        "rad/s",
+        "gyro measuring range: a reading at or beyond it on any axis is saturated; it is clipped to "
+        "the range and the accelerometer correction is skipped. Default 2000 deg/s, the widest usual "
+        "MEMS range; inf: no check",
+        minimum=0.0,
+        exclusive_minimum=True,
+        finite=False,
+    )
+    max_gap: float = spec(
+        1.0,
+        "s",
+        "an interval between two samples longer than this is not integrated: the attitude and its "
+        "covariance restart from the accelerometer, the gyro bias estimate is kept. inf: never",
+        minimum=0.0,
+        exclusive_minimum=True,
+        finite=False,
+    )
+
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
             # lists are accepted and stored as tuples (immutable, hashable)
@@ -176,7 +206,14 @@ class CommonParams:
 COMMON_FIELDS = tuple(f.name for f in dataclasses.fields(CommonParams))
 # The common parameters' values that switch issue 8's choices off (the seed's filters as they were);
 # each mode adds its former defaults (`ModeSpec.seed_filter`, `modes.seed_filter_params`).
-SEED_FILTER_COMMON = {"gyro_interval": "trapezoid", "accel_lowpass_time": 0.0}
+# The range checks of issue 10 are off there too.
+SEED_FILTER_COMMON = {
+    "gyro_interval": "trapezoid",
+    "accel_lowpass_time": 0.0,
+    "accel_max_g": math.inf,
+    "gyro_range": math.inf,
+    "max_gap": math.inf,
+}
 
 
 def ros_parameter_name(mode: str, field_name: str) -> str:

@@ -7,7 +7,8 @@ message that says why, and its figures as key/value strings; a diagnostic_msgs/D
 
 - ERROR: the input stopped (nothing for more than INPUT_TIMEOUT after samples came), or the
   filter's covariance is not finite;
-- WARN: no input yet, the filter still compiling, samples refused or the filter restarted during
+- WARN: no input yet, the filter still compiling, samples refused or flagged (published with the
+  correction skipped, or re-initialised after a gap: core/status.py) or the filter restarted during
   the last period, or a stamp period jitter (std) above JITTER_WARN of the period;
 - OK otherwise.
 """
@@ -149,6 +150,7 @@ class FilterFigures:
     queued: int  # samples waiting for the filter to be ready
     dropped_at_start: int
     refused: Mapping[str, int]  # samples refused, by cause
+    flagged: Mapping[str, int]  # samples published with the correction skipped or re-initialised, by cause
     restarts: int
     gyro_bias: Sequence[float]  # rad/s, IMU axes, NaN where not estimated
     gyro_bias_std: Sequence[float]  # rad/s
@@ -166,26 +168,29 @@ class KfEstimatorDiagnostics:
         self.name = f"{node_name}: attitude filter"
         self.topic = topic
         self._refused: dict[str, int] = {}
+        self._flagged: dict[str, int] = {}
         self._restarts = 0
 
     def status(self, hardware_id: str, inputs: InputFigures, kf: FilterFigures) -> Status:
         problems = _input_problems(inputs, self.topic)
         if not kf.ready:
             problems.append((WARN, f"filter compiling ({kf.queued} samples queued)"))
-        new_refused = {c: n - self._refused.get(c, 0) for c, n in kf.refused.items() if n > self._refused.get(c, 0)}
-        if new_refused:
-            causes = ", ".join(f"{n} {c}" for c, n in new_refused.items())
-            problems.append((WARN, f"{sum(new_refused.values())} samples refused in the last period ({causes})"))
+        for what, now, before in (("refused", kf.refused, self._refused), ("flagged", kf.flagged, self._flagged)):
+            new = {c: n - before.get(c, 0) for c, n in now.items() if n > before.get(c, 0)}
+            if new:
+                causes = ", ".join(f"{n} {c}" for c, n in new.items())
+                problems.append((WARN, f"{sum(new.values())} samples {what} in the last period ({causes})"))
         if kf.restarts > self._restarts:
             problems.append((WARN, f"filter restarted {kf.restarts - self._restarts} time(s) (stamps went back)"))
         if kf.ready and inputs.received and not math.isfinite(kf.covariance_trace):
             problems.append((ERROR, "filter covariance is not finite"))
-        self._refused, self._restarts = dict(kf.refused), kf.restarts
+        self._refused, self._flagged, self._restarts = dict(kf.refused), dict(kf.flagged), kf.restarts
         values = {
             "mode": kf.mode,
             **_input_values(inputs),
             **{f"samples refused: {cause}": str(n) for cause, n in kf.refused.items()},
             "samples refused": str(sum(kf.refused.values())),
+            **{f"samples flagged: {cause}": str(n) for cause, n in kf.flagged.items()},
             "filter restarts": str(kf.restarts),
             "samples queued at start-up": str(kf.queued),
             "samples dropped at start-up": str(kf.dropped_at_start),

@@ -109,6 +109,7 @@ class KfEstimator(Node):
             queued=len(self.queued),
             dropped_at_start=self.dropped_at_start,
             refused={} if h is None else dict(h.refused_by_cause),
+            flagged={} if h is None else dict(h.flagged_by_cause),
             restarts=0 if h is None else h.restarts,
             gyro_bias=(math.nan,) * 3 if h is None else h.filter.gyro_bias.tolist(),
             gyro_bias_std=(math.nan,) * 3 if h is None else np.sqrt(h.filter.gyro_bias_variance).tolist(),
@@ -140,14 +141,14 @@ class KfEstimator(Node):
         self._process(data)
 
     def _process(self, data: bytes) -> None:
-        refused, restarts = self.handler.refused, self.handler.restarts
+        noted, restarts = self.handler.noted, self.handler.restarts
         outputs = self.handler.handle_cdr(data)
         stamp = self.handler.filter.last_stamp
         if stamp is not None:
             self.input.stamped(stamp)
         if self.handler.restarts != restarts:
             self.get_logger().warning(self.handler.last_restart)
-        if self.handler.refused != refused:
+        if self.handler.noted != noted:
             for warning in self.handler.warnings(time.monotonic()):
                 self.get_logger().warning(warning)
         if outputs is None:

@@ -21,6 +21,7 @@ from sensor_msgs.msg import Imu
 from uav_attitude_est.core.api import AttitudeFilter, make_filter, warm_up
 from uav_attitude_est.core.params import CommonParams
 from uav_attitude_est.core.stamps import stamp_to_seconds
+from uav_attitude_est.core.status import SampleStatus
 from uav_attitude_est.data import topics
 from uav_attitude_est.nodes import cdr
 from uav_attitude_est.nodes.specs import (
@@ -42,7 +43,9 @@ OUTPUT_TOPICS: dict[str, type] = {
 }
 
 ESTIMATE_NOT_FINITE = "the estimate was not finite (filter restarted)"
-WARNING_PERIOD = 5.0  # s between two warnings of one cause of refused samples
+WARNING_PERIOD = 5.0  # s between two warnings of one cause of refused or flagged samples
+# statuses of samples published, but counted and warned about (core/status.py)
+FLAGGED = frozenset({SampleStatus.REINITIALISED, SampleStatus.GYRO_SATURATED, SampleStatus.ACCEL_IMPLAUSIBLE})
 
 DEFAULT_YAW_VARIANCE = 1.0e6  # rad^2: yaw is not observed (no magnetometer); "unknown" to consumers
 
@@ -135,12 +138,15 @@ class KfHandler:
     def __init__(self, config: KfConfig) -> None:
         self.filter: AttitudeFilter = make_filter(config.mode, config.params[config.mode])
         self.refused = 0  # samples not published: refused by the filter, or giving a non-finite estimate
-        # cause (the core's reason, or ESTIMATE_NOT_FINITE) -> samples; read by /diagnostics
+        # cause (SampleStatus.cause, or ESTIMATE_NOT_FINITE) -> samples; read by /diagnostics
         self.refused_by_cause: Counter[str] = Counter()
+        # published samples the filter flagged (correction skipped, re-initialised), by cause
+        self.flagged_by_cause: Counter[str] = Counter()
         self.last_error = ""
-        self._last_error_by_cause: dict[str, str] = {}
+        self.noted = 0  # samples refused or flagged: a change means warnings may be due
+        self._last_by_cause: dict[str, str] = {}
         self._warned_at: dict[str, float] = {}  # cause -> time of its last warning (`warnings`)
-        self._unwarned: set[str] = set()  # causes with samples refused since their last warning
+        self._unwarned: set[str] = set()  # causes with samples since their last warning
         self.restarts = 0  # filter restarts on a stamp jumping back by more than time_jump_reset
         self.last_restart = ""
         self._set_config(config)
@@ -220,33 +226,49 @@ class KfHandler:
         )
 
     def _update(self, t: float, gyro: tuple[float, float, float], accel: tuple[float, float, float]) -> bool:
-        """One filter step; True when there is an estimate to publish."""
+        """One filter step; True when there is an estimate to publish (refused samples counted by
+        cause; flagged ones published and counted)."""
         last = self.filter.last_stamp
         if last is not None and last - t > self.config.time_jump_reset:
             self.filter.reset()
             self.restarts += 1
             self.last_restart = f"stamp went back {last - t:.3f} s ({last:.3f} s -> {t:.3f} s): filter restarted"
-        try:
-            self.filter.update(t, gyro, accel)
-        except ValueError as exc:
-            self._refuse(str(exc).rpartition("refused: ")[2], str(exc))
-            return False
-        return self.filter.initialized
+        status = self.filter.update(t, gyro, accel)
+        if status is SampleStatus.UPDATED:  # the hot path
+            return True
+        self.count(status, t)
+        return not status.refused
+
+    def count(self, status: SampleStatus, t: float) -> None:
+        """Count the sample at `t` (s) by its status, if refused or flagged (FLAGGED)."""
+        if status.refused:
+            self._refuse(status.cause, f"IMU sample at t = {t!r} s: {status.cause}")
+        elif status in FLAGGED:
+            self.flagged_by_cause[status.cause] += 1
+            self._noted(status.cause, f"IMU sample at t = {t!r} s")
 
     def _refuse(self, cause: str, error: str) -> None:
         self.refused += 1
         self.refused_by_cause[cause] += 1
-        self.last_error = self._last_error_by_cause[cause] = error
+        self.last_error = error
+        self._noted(cause, error)
+
+    def _noted(self, cause: str, detail: str) -> None:
+        self.noted += 1
+        self._last_by_cause[cause] = detail
         self._unwarned.add(cause)
 
     def warnings(self, now: float) -> list[str]:
-        """A warning per cause of samples refused since its last warning, at most one per cause every
-        WARNING_PERIOD (`now`: a monotonic clock, s); a burst of one fault does not hide another."""
+        """A warning per cause of samples refused or flagged since its last warning, at most one per
+        cause every WARNING_PERIOD (`now`: a monotonic clock, s); a burst of one fault does not hide another."""
         due = []
         for cause in sorted(self._unwarned):
             if now - self._warned_at.get(cause, -math.inf) >= WARNING_PERIOD:
                 self._warned_at[cause] = now
                 self._unwarned.discard(cause)
-                count = self.refused_by_cause[cause]
-                due.append(f"{count} IMU sample(s) refused so far: {cause}; last: {self._last_error_by_cause[cause]}")
+                if cause in self.refused_by_cause:
+                    what = f"{self.refused_by_cause[cause]} IMU sample(s) refused so far"
+                else:
+                    what = f"{self.flagged_by_cause[cause]} IMU sample(s) published so far with"
+                due.append(f"{what}: {cause}; last: {self._last_by_cause[cause]}")
         return due

@@ -3,7 +3,9 @@
 Every message of the input bag is copied to the output bag; each Imu message of the IMU topic
 goes through the same `KfHandler.handle_cdr` as the live node (serialized bytes in and out), and
 the node's outputs are written under its topic names, with the input's stamps. Parameters: the
-node's, from `--params-file` (entries `/**` and `kf_estimator`), `--mode` overriding.
+node's, from `--params-file` (entries `/**` and `kf_estimator`), `--mode` overriding. Bad samples
+are handled as by the node (core/status.py): refused or flagged, never fatal; the counts per
+cause are reported at the end, on one line.
 
 `--smooth`: offline, the output estimates are smoothed instead: every IMU message of the topic is read
 first, the whole stream goes through `estimate(..., smooth=True)` (the two-filter smoother,
@@ -21,7 +23,7 @@ import numpy as np
 from sensor_msgs.msg import Imu
 
 from uav_attitude_est.core import modes, smoother
-from uav_attitude_est.core.api import _REFUSED as REFUSED
+from uav_attitude_est.core.status import BY_CODE, SampleStatus
 from uav_attitude_est.data.bags import RELIABLE_QOS, STORAGES, BagError, BagWriter, iter_raw, topic_listing, topics
 from uav_attitude_est.data.params_files import load_params_file
 from uav_attitude_est.data.storage import sidecar_files
@@ -92,16 +94,15 @@ def run(args: argparse.Namespace) -> int:
     print(f"replay: mode {handler.config.mode!r}, {estimates} {kind} written to {args.out_bag}")
     if copied:
         print(f"replay: copied {', '.join(f.name for f in copied)} from {args.in_bag}")
-    for cause, count in sorted(handler.refused_by_cause.items()):
-        print(f"replay: {count} IMU sample(s) refused: {cause}", file=sys.stderr)
-    if handler.refused:
-        print(f"replay: last refused: {handler.last_error}", file=sys.stderr)
+    report = status_report(handler)
+    if report:
+        print(f"replay: {report}", file=sys.stderr)
     return 0
 
 
 def _smoothed(handler: KfHandler, bag: str, imu_topic: str):
     """f(i, data): the serialized outputs of the i-th IMU message with the smoothed estimate, or None
-    for a sample the filter refuses (counted in the handler, by cause)."""
+    for a sample the filter refuses (refused and flagged samples counted in the handler, by cause)."""
     samples = [imu_sample(raw.data) for raw in iter_raw(bag, [imu_topic])]
     n = len(samples)
     t = np.array([s[0] for s in samples], dtype=float).reshape(n)
@@ -109,11 +110,8 @@ def _smoothed(handler: KfHandler, bag: str, imu_topic: str):
     accel = np.array([s[2] for s in samples], dtype=float).reshape(n, 3)
     mode = handler.config.mode
     status, out = smoother.smooth(t, gyro, accel, mode, handler.config.params[mode])
-    for k in np.flatnonzero(status < 0):
-        cause = REFUSED[int(status[k])]
-        handler.refused += 1
-        handler.refused_by_cause[cause] += 1
-        handler.last_error = f"IMU sample {k} at t = {float(t[k])!r} s refused: {cause}"
+    for k in np.flatnonzero(status != SampleStatus.UPDATED):
+        handler.count(BY_CODE[int(status[k])], float(t[k]))
 
     def outputs(i: int, data: bytes):
         if status[i] < 0:
@@ -128,3 +126,15 @@ def _smoothed(handler: KfHandler, bag: str, imu_topic: str):
         )
 
     return outputs
+
+
+def status_report(handler: KfHandler) -> str:
+    """One line: the samples refused and flagged, per cause, and the filter restarts; "" if none."""
+    parts = [
+        f"{what} {sum(counts.values())} ({'; '.join(f'{n} {c}' for c, n in sorted(counts.items()))})"
+        for what, counts in (("refused", handler.refused_by_cause), ("flagged", handler.flagged_by_cause))
+        if counts
+    ]
+    if handler.restarts:
+        parts.append(f"filter restarted {handler.restarts} time(s) (stamps went back)")
+    return "IMU samples " + ", ".join(parts) if parts else ""

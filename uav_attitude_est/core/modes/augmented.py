@@ -124,16 +124,33 @@ def _correct(state, p, dt, predicted, measured):
 
 
 @njit
+def _reinitialise(state, p, measured):
+    """After a gap over max_gap: the angles from the inclinometer with variance P(0)[0,0], their
+    cross-covariance with the bias zero; the bias estimate and its variance kept."""
+    state.roll_pitch[0], state.roll_pitch[1] = measured
+    for axis in range(2):
+        c = state.cov[axis]
+        c[0, 0], c[0, 1], c[1, 0] = p.initial_angle_variance, 0.0, 0.0
+
+
+@njit
 def step(state, scratch, p, t, gyro, accel):
-    """One sample; returns a kinematics status code (negative: refused, state unchanged)."""
+    """One sample; returns its SampleStatus code (core/status.py; negative: refused, state unchanged)."""
     status, dt = km.prepare_inputs(state, scratch, p, t, gyro, accel)
-    if status == km.FIRST_SAMPLE:
+    if status == km.STARTED:
         _start(state, p, km.flu_roll_pitch(scratch.a_now))
-    if status != km.UPDATED:
-        return status
-    predicted = _predict(state, scratch, p, dt)
-    km.lowpass_accel(state, scratch, p, scratch.rate, dt)
-    _correct(state, p, dt, predicted, km.flu_roll_pitch(scratch.a_measured))
+    elif status == km.REINITIALISED:
+        _reinitialise(state, p, km.flu_roll_pitch(scratch.a_now))
+    elif status >= 0:
+        predicted = _predict(state, scratch, p, dt)
+        km.lowpass_accel(state, scratch, p, scratch.rate, dt)
+        if status == km.UPDATED:
+            _correct(state, p, dt, predicted, km.flu_roll_pitch(scratch.a_measured))
+        else:  # correction skipped (status.py): the prediction is the estimate
+            state.roll_pitch[0], state.roll_pitch[1] = predicted
+            if status == km.GYRO_SATURATED:
+                for axis in range(2):
+                    state.cov[axis, 0, 0] += km.saturation_variance(p, dt)
     return status
 
 
@@ -161,15 +178,15 @@ def read_record(state, p, out_roll_pitch, out_quaternion, out_bias, out_cov):
 
 
 @njit
-def run_batch(state, scratch, p, t, gyro, accel, out_roll_pitch, out_quaternion, out_bias, out_cov):
-    """`step` then `read` for every sample; returns (index, status) of the first refused one, or (-1, 0)."""
+def run_batch(state, scratch, p, t, gyro, accel, out_roll_pitch, out_quaternion, out_bias, out_cov, out_status):
+    """`step` for every sample, its status into `out_status` (int8), and `read` into row k once the
+    filter has started (a refused sample's row is the previous estimate; rows before the start are
+    left as the caller filled them)."""
     s, w, q = state[0], scratch[0], p[0]
     for k in range(t.shape[0]):
-        status = step(s, w, q, t[k], gyro[k], accel[k])
-        if status < 0:
-            return k, status
-        read(s, q, out_roll_pitch[k], out_quaternion[k], out_bias[k], out_cov[k])
-    return -1, 0
+        out_status[k] = step(s, w, q, t[k], gyro[k], accel[k])
+        if s.initialized:
+            read(s, q, out_roll_pitch[k], out_quaternion[k], out_bias[k], out_cov[k])
 
 
 def _complementary_pair(params: AugmentedParams, axis: int) -> tuple[str, dict]:

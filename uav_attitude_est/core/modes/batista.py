@@ -224,19 +224,39 @@ def _correct(state, scratch, p, dt):
 
 
 @njit
-def step(state, scratch, p, t, gyro, accel):
-    """One sample; returns a kinematics status code (negative: refused, state unchanged)."""
-    status, dt = km.prepare_inputs(state, scratch, p, t, gyro, accel)
-    if status == km.FIRST_SAMPLE:
-        _start(state, scratch, p)
-    if status != km.UPDATED:
-        return status
+def _reinitialise(state, scratch, p):
+    """After a gap over max_gap: x1 the accelerometer reading with variance P(0)[0:3,0:3], its
+    cross-covariance with the bias zero; the bias estimate x2 and its covariance kept."""
+    state.gravity[:] = scratch.a_now
+    cov = state.cov
     for i in range(3):
-        scratch.rate[i] = scratch.w_mean[i] - state.bias[i]
-    km.lowpass_accel(state, scratch, p, scratch.rate, dt)
-    _transition(scratch, dt, scratch.a_mean if p.accel_lowpass_time <= 0.0 else scratch.a_measured)
-    _predict(state, scratch, p, dt)
-    _correct(state, scratch, p, dt)
+        for j in range(6):
+            cov[i, j] = cov[j, i] = 0.0
+        cov[i, i] = p.initial_gravity_variance
+
+
+@njit
+def step(state, scratch, p, t, gyro, accel):
+    """One sample; returns its SampleStatus code (core/status.py; negative: refused, state unchanged)."""
+    status, dt = km.prepare_inputs(state, scratch, p, t, gyro, accel)
+    if status == km.STARTED:
+        _start(state, scratch, p)
+    elif status == km.REINITIALISED:
+        _reinitialise(state, scratch, p)
+    elif status >= 0:
+        for i in range(3):
+            scratch.rate[i] = scratch.w_mean[i] - state.bias[i]
+        km.lowpass_accel(state, scratch, p, scratch.rate, dt)
+        _transition(scratch, dt, scratch.a_mean if p.accel_lowpass_time <= 0.0 else scratch.a_measured)
+        _predict(state, scratch, p, dt)
+        if status == km.UPDATED:
+            _correct(state, scratch, p, dt)
+        else:  # correction skipped (status.py): P- is the covariance
+            state.cov[:, :] = scratch.predicted
+            if status == km.GYRO_SATURATED:  # x1 turned by an unknown angle more: |x1|^2 times its variance
+                squared_norm = state.gravity[0] ** 2 + state.gravity[1] ** 2 + state.gravity[2] ** 2
+                for i in range(3):
+                    state.cov[i, i] += squared_norm * km.saturation_variance(p, dt)
     return status
 
 
@@ -280,15 +300,15 @@ def read_record(state, p, out_roll_pitch, out_quaternion, out_bias, out_cov):
 
 
 @njit
-def run_batch(state, scratch, p, t, gyro, accel, out_roll_pitch, out_quaternion, out_bias, out_cov):
-    """`step` then `read` for every sample; returns (index, status) of the first refused one, or (-1, 0)."""
+def run_batch(state, scratch, p, t, gyro, accel, out_roll_pitch, out_quaternion, out_bias, out_cov, out_status):
+    """`step` for every sample, its status into `out_status` (int8), and `read` into row k once the
+    filter has started (a refused sample's row is the previous estimate; rows before the start are
+    left as the caller filled them)."""
     s, w, q = state[0], scratch[0], p[0]
     for k in range(t.shape[0]):
-        status = step(s, w, q, t[k], gyro[k], accel[k])
-        if status < 0:
-            return k, status
-        read(s, q, out_roll_pitch[k], out_quaternion[k], out_bias[k], out_cov[k])
-    return -1, 0
+        out_status[k] = step(s, w, q, t[k], gyro[k], accel[k])
+        if s.initialized:
+            read(s, q, out_roll_pitch[k], out_quaternion[k], out_bias[k], out_cov[k])
 
 
 def noise_parameters(stats: NoiseStatistics) -> dict[str, object]:

@@ -59,12 +59,13 @@ class ModeSpec:
 
     Compiled functions (numba), records as in the module docstring:
     - `update(state, scratch, p, t, gyro, accel) -> status`: one sample, on records of one-element
-      arrays (the per-sample path); status codes in `kinematics` (negative: refused, state unchanged);
+      arrays (the per-sample path); a `SampleStatus` code (core/status.py; negative: refused, state
+      unchanged), as `kinematics.prepare_inputs` gives it; the mode decides per code what to do;
     - `read(state, p, roll_pitch, quaternion, gyro_bias, tilt_covariance)`: outputs in the IMU's
       convention into the given (2,), (4,), (3,), (2, 2) arrays;
-    - `run_batch(state, scratch, p, t, gyro, accel, roll_pitch, quaternion, gyro_bias, tilt_covariance)
-      -> (index, status)`: `update` then `read` per sample into (N, ...) arrays; the first refused
-      sample's index and status, or (-1, 0).
+    - `run_batch(state, scratch, p, t, gyro, accel, roll_pitch, quaternion, gyro_bias, tilt_covariance,
+      status)`: `update` per sample, its code into `status` (N,) int8, then `read` into the (N, ...)
+      arrays once the filter has started (rows before are left as they are).
     Python functions:
     - `pack(params) -> packed`: a one-element array of `params_dtype` (common head: `kinematics.pack_common`);
     - `set_state(state, roll, pitch, gyro_bias, accel_norm)`: overwrite the estimate of a state
@@ -83,7 +84,7 @@ class ModeSpec:
     set_state: Callable[..., None]
     update: Callable[..., int]
     read: Callable[..., None]
-    run_batch: Callable[..., tuple[int, int]]
+    run_batch: Callable[..., None]
     noise_parameters: Callable[[NoiseStatistics], dict[str, Any]]
     gyro_bias_variance: Callable[[Any], NDArray[np.float64]]
     bias_axes: str  # gyro bias axes it estimates ("" none, "xy", "xyz"); the others' output is NaN
