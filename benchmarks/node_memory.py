@@ -29,6 +29,8 @@ from pathlib import Path
 from node_peers import FAULTS
 from node_throughput import HERE, Proc, RawProbe
 
+from uav_attitude_est.core.status import SampleStatus
+
 RATE = 1000.0
 SAMPLE_PERIOD = 10.0  # s
 
@@ -40,16 +42,22 @@ def rss_mb(pid: int) -> float:
     raise RuntimeError(f"no VmRSS for pid {pid}")
 
 
-# the node's /diagnostics key of each fault: refused by cause, or a filter restart
-COUNTER_OF_FAULT = {
-    "nan_gyro": "samples refused: a value is not finite",
-    "inf_accel": "samples refused: a value is not finite",
-    "repeated_stamp": "samples refused: its stamp is not after the previous sample's",
-    "stamp_back": "samples refused: its stamp is not after the previous sample's",
-    "stamp_jump_back": "filter restarts",
-    "absurd_gyro": "samples refused: the estimate was not finite (filter restarted)",
+# the node's /diagnostics keys each fault adds one to: refused or flagged by cause (core/status.py),
+# a filter restart
+REINITIALISED = f"samples flagged: {SampleStatus.REINITIALISED.cause}"
+COUNTERS_OF_FAULT = {
+    "nan_gyro": [f"samples refused: {SampleStatus.NOT_FINITE.cause}"],
+    "inf_accel": [f"samples refused: {SampleStatus.NOT_FINITE.cause}"],
+    "repeated_stamp": [f"samples refused: {SampleStatus.TIME_NOT_INCREASING.cause}"],
+    "stamp_back": [f"samples refused: {SampleStatus.TIME_NOT_INCREASING.cause}"],
+    "stamp_jump_back": ["filter restarts", REINITIALISED],  # the next sane sample is 2 s after it
+    "absurd_gyro": [f"samples flagged: {SampleStatus.GYRO_SATURATED.cause}"],
+    "zero_accel": [f"samples flagged: {SampleStatus.ACCEL_IMPLAUSIBLE.cause}"],
+    "huge_accel": [f"samples flagged: {SampleStatus.ACCEL_IMPLAUSIBLE.cause}"],
+    "gap": [REINITIALISED],
 }
-assert set(COUNTER_OF_FAULT) == set(FAULTS)
+REFUSING = ("nan_gyro", "inf_accel", "repeated_stamp", "stamp_back")  # not published
+assert set(COUNTERS_OF_FAULT) == set(FAULTS)
 
 
 class Counter(RawProbe):
@@ -81,13 +89,14 @@ def soak(injected: dict[str, int], sent: int, counter: Counter) -> None:
     """The faults injected beside the node's counters, and what was published."""
     expected: dict[str, int] = {}
     for fault, n in injected.items():
-        expected[COUNTER_OF_FAULT[fault]] = expected.get(COUNTER_OF_FAULT[fault], 0) + n
+        for key in COUNTERS_OF_FAULT[fault]:
+            expected[key] = expected.get(key, 0) + n
     print(f"faults injected: {injected}")
-    print(f"{'node counter (its /diagnostics)':66s}{'injected':>9s}{'node':>9s}")
+    print(f"{'node counter (its /diagnostics)':100s}{'injected':>9s}{'node':>9s}")
     for key, n in expected.items():
         node = counter.diagnostics.get(key, "0")
-        print(f"{key:66s}{n:9d}{node:>9s}  {'equal' if str(n) == node else 'DIFFERENT'}")
-    published = sent - sum(n for fault, n in injected.items() if fault != "stamp_jump_back")
+        print(f"{key:100s}{n:9d}{node:>9s}  {'equal' if str(n) == node else 'DIFFERENT'}")
+    published = sent - sum(n for fault, n in injected.items() if fault in REFUSING)
     print(f"attitude_est published {counter.counts['/attitude_est']}, expected (sent - refused) {published}")
 
 

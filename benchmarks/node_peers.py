@@ -48,10 +48,24 @@ def imu_template() -> Imu:
 
 
 # Faults of the soak (issue 10), each injected alone between sane samples, so what the node counts
-# for it is known: a non-finite gyro or accelerometer (refused), the previous sample's stamp again or
-# a stamp 0.5 ms before it (refused), a stamp 2 s back (the filter restarts from it), a gyro of
-# 1e300 rad/s (finite, but it overflows the state: not published, the filter restarts).
-FAULTS = ("nan_gyro", "inf_accel", "repeated_stamp", "stamp_back", "stamp_jump_back", "absurd_gyro")
+# for it is known (core/status.py): a non-finite gyro or accelerometer (refused), the previous
+# sample's stamp again or a stamp 0.5 ms before it (refused), a stamp 2 s back (the filter restarts
+# from it; the next sane sample, 2 s after it, re-initialises it as after a gap), a gyro of 1e300
+# rad/s (saturated: published, correction skipped), an all-zero accelerometer or one of 10 g
+# (implausible: published, correction skipped), and a gap: every stamp from this one on 2 s later
+# (over max_gap: re-initialised, published).
+FAULTS = (
+    "nan_gyro",
+    "inf_accel",
+    "repeated_stamp",
+    "stamp_back",
+    "stamp_jump_back",
+    "absurd_gyro",
+    "zero_accel",
+    "huge_accel",
+    "gap",
+)
+GAP_NS = 2_000_000_000
 
 
 def _inject(data: bytearray, fault: str, body: int, ns: int, last_ns: int) -> int:
@@ -62,6 +76,10 @@ def _inject(data: bytearray, fault: str, body: int, ns: int, last_ns: int) -> in
         struct.pack_into("<d", data, body + cdr.IMU_LINEAR_ACCELERATION + 8, -math.inf)
     elif fault == "absurd_gyro":
         struct.pack_into("<d", data, body + cdr.IMU_ANGULAR_VELOCITY, 1e300)
+    elif fault == "zero_accel":
+        struct.pack_into("<ddd", data, body + cdr.IMU_LINEAR_ACCELERATION, 0.0, 0.0, 0.0)
+    elif fault == "huge_accel":
+        struct.pack_into("<d", data, body + cdr.IMU_LINEAR_ACCELERATION + 16, 98.1)
     elif fault == "repeated_stamp":
         return last_ns
     elif fault == "stamp_back":
@@ -89,15 +107,16 @@ def feed(topic: str, rate: float, count: int, fault_probability: float = 0.0, se
     injected = dict.fromkeys(FAULTS, 0)
     period = 1.0 / rate
     start = time.perf_counter()
-    last_ns, fault = 0, None
+    last_ns, fault, offset = 0, None, 0
     for k in range(count):
         due = start + k * period
         wait = due - time.perf_counter()
         if wait > 0:
             time.sleep(wait)
         data = bytearray(sane)
-        ns = time.time_ns()
         fault = rng.choice(FAULTS) if fault is None and k > 10 and rng.random() < fault_probability else None
+        offset += GAP_NS if fault == "gap" else 0
+        ns = time.time_ns() + offset
         if fault is None:
             last_ns = ns
         else:
