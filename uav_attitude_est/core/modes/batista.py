@@ -249,14 +249,13 @@ def step(state, scratch, p, t, gyro, accel):
         km.lowpass_accel(state, scratch, p, scratch.rate, dt)
         _transition(scratch, dt, scratch.a_mean if p.accel_lowpass_time <= 0.0 else scratch.a_measured)
         _predict(state, scratch, p, dt)
+        # otherwise the correction is skipped (status.py) and P- stays the covariance
         if status == km.UPDATED:
             _correct(state, scratch, p, dt)
-        else:  # correction skipped (status.py): P- is the covariance
-            state.cov[:, :] = scratch.predicted
-            if status == km.GYRO_SATURATED:  # x1 turned by an unknown angle more: |x1|^2 times its variance
-                squared_norm = state.gravity[0] ** 2 + state.gravity[1] ** 2 + state.gravity[2] ** 2
-                for i in range(3):
-                    state.cov[i, i] += squared_norm * km.saturation_variance(p, dt)
+        elif status == km.GYRO_SATURATED:  # x1 turned by an unknown angle more: |x1|^2 times its variance
+            squared_norm = state.gravity[0] ** 2 + state.gravity[1] ** 2 + state.gravity[2] ** 2
+            for i in range(3):
+                state.cov[i, i] += squared_norm * km.saturation_variance(p, dt)
     return status
 
 
