@@ -13,9 +13,9 @@ Search: over the base-10 logarithm of each fitted parameter's factor relative to
 a list parameter (scalar's `[roll, pitch]` pairs) is scaled as a whole, keeping its axes' ratio. Each
 parameter stays within `decades` of its start and inside its `Rule`'s range (core/params.py). First
 a global stage, DIRECT (Jones, Perttunen & Stuckman 1993, `scipy.optimize.direct`: deterministic,
-bounded, it starts at the centre of the box, the start), since a bad start can lie in another basin
-(trusting the accelerometer through a manoeuvre); then a local stage, bounded Nelder-Mead (Nelder &
-Mead 1965) from the best point found. The number of runs of the objective is bounded (a point is run
+bounded; it starts at the centre of the box, which is the start unless a Rule's range cuts the box),
+since a bad start can lie in another basin (trusting the accelerometer through a manoeuvre); then a
+local stage, bounded Nelder-Mead (Nelder & Mead 1965) from the best point found. The number of runs of the objective is bounded (a point is run
 once). Fitted values are rounded to 4 significant digits before they are scored, so the errors
 reported are those of the values written.
 """
@@ -200,11 +200,11 @@ def fit(
         raise ValueError(f"the start parameters give no finite error on the recordings: {start}")
     converged = False
     try:
-        # global: DIRECT over the whole box (it starts at the centre, the start), most of the budget
+        # global: DIRECT over the whole box, most of the budget
         direct(objective, bounds, maxfun=max(1, int(GLOBAL_SHARE * max_evaluations)), locally_biased=True)
         # local: Nelder-Mead from the best point found, a quarter decade around it
         x1 = best[1]
-        simplex = [x1] + [x1 + LOCAL_STEP * np.eye(len(x1))[i] * (1 if x1[i] < 0 else -1) for i in range(len(x1))]
+        simplex = [x1, *(x1 + np.diag(LOCAL_STEP * np.where(x1 < 0, 1.0, -1.0)))]  # each step towards the start
         result = minimize(
             objective,
             x1,
