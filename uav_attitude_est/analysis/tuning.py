@@ -15,9 +15,9 @@ parameter stays within `decades` of its start and inside its `Rule`'s range (cor
 a global stage, DIRECT (Jones, Perttunen & Stuckman 1993, `scipy.optimize.direct`: deterministic,
 bounded; it starts at the centre of the box, which is the start unless a Rule's range cuts the box),
 since a bad start can lie in another basin (trusting the accelerometer through a manoeuvre); then a
-local stage, bounded Nelder-Mead (Nelder & Mead 1965) from the best point found. The number of runs of the objective is bounded (a point is run
-once). Fitted values are rounded to 4 significant digits before they are scored, so the errors
-reported are those of the values written.
+local stage, bounded Nelder-Mead (Nelder & Mead 1965) from the best point found. The number of
+runs of the objective is bounded (a point is run once). Fitted values are rounded to 4 significant
+digits before they are scored, so the errors reported are those of the values written.
 """
 
 from __future__ import annotations

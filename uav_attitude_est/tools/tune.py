@@ -1,7 +1,7 @@
 """`tune BAG... --out FILE`: fit a mode's noise parameters to bags with a reference orientation.
 
-The fit is `analysis.tuning.fit` (Nelder-Mead in log space, the mean RMS inclination error as
-`evaluate --run MODE` scores it); this module reads the bags, reports the error before (package
+The fit is `analysis.tuning.fit` (DIRECT then Nelder-Mead in log space, the mean RMS inclination
+error as `evaluate --run MODE` scores it); this module reads the bags, reports the error before (package
 defaults, and the start if one was given) and after on the fitted bags and on the held-out ones
 (`--holdout`), and writes a kf_estimator params file: the mode, every filter parameter (the fitted
 ones tuned, the others at their start values) and the bags' IMU frame.
@@ -73,8 +73,8 @@ def configure(parser: argparse.ArgumentParser) -> None:
 def load_recording(bag: Path, reference_topic: str, imu_topic: str) -> tuning.ScoredRecording:
     """A bag's IMU and reference as `evaluate` pairs and masks them; BagError if it has no reference."""
     present = topics(bag)
+    description = read_description(bag)
     if reference_topic not in present:
-        description = read_description(bag)
         hint = ""
         if description.get("autopilot_topic") in present:
             hint = (
@@ -85,7 +85,6 @@ def load_recording(bag: Path, reference_topic: str, imu_topic: str) -> tuning.Sc
             f"bag {str(bag)!r}: no reference orientation {reference_topic!r} to fit to{hint}; "
             f"the bag has: {topic_listing(present)}"
         )
-    description = read_description(bag)
     t_ref, q_ref = read_quaternions(bag, reference_topic)
     return tuning.ScoredRecording(
         name=str(bag),
