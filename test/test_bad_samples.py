@@ -158,6 +158,11 @@ def test_warnings_per_cause_throttled():
     later = handler.warnings(now=100.0 + WARNING_PERIOD)
     assert later == [f"2 IMU sample(s) refused so far: {NOT_FINITE}; last: {handler.last_error}"]
     assert handler.warnings(now=200.0) == []  # nothing new since
+    # a published sample with the correction skipped is warned about by its own cause
+    handler.handle_cdr(_message(stamp + 0.03, rec.gyro[10], (0.0, 0.0, 0.0)))
+    assert handler.warnings(now=300.0) == [
+        f"1 IMU sample(s) published so far with: {IMPLAUSIBLE}; last: IMU sample at t = {float(stamp + 0.03)!r} s"
+    ]
 
 
 def test_replay_reports_bad_samples_per_cause_on_one_line_and_writes_the_rest(tmp_path):
@@ -180,3 +185,22 @@ def test_replay_reports_bad_samples_per_cause_on_one_line_and_writes_the_rest(tm
     assert batch.count(SampleStatus.ACCEL_IMPLAUSIBLE) == 1 and np.count_nonzero(~taken) == 2
     _, q = read_quaternions(tmp_path / "out", "/attitude_est")
     np.testing.assert_array_equal(q, batch.quaternion[taken])
+
+
+def test_a_zero_stamp_mid_stream_restarts_the_node_and_the_next_real_stamp_reinitialises():
+    # estimate() refuses a stamp back (test_time.py); the handler restarts on one over time_jump_reset,
+    # so a lone zero stamp (a driver glitch) is published from a fresh start, and the next real stamp,
+    # 1000 s after it, re-initialises the attitude (a gap over max_gap) keeping the bias estimate
+    rec = rotating_body(RATE, 12.0)
+    handler = KfHandler(kf_config({}))
+    published = []
+    for k in range(len(rec.t)):
+        stamp = 0.0 if k == 500 else 1000.0 + rec.t[k]
+        outputs = handler.handle_cdr(_message(stamp, rec.gyro[k], rec.accel[k]))
+        published.append(deserialize_message(outputs[0], OUTPUT_TOPICS["attitude_est"]).quaternion)
+    assert handler.restarts == 1 and handler.refused == 0
+    assert dict(handler.flagged_by_cause) == {SampleStatus.REINITIALISED.cause: 1}
+    q = np.array([[m.x, m.y, m.z, m.w] for m in published])
+    error = np.degrees(inclination_error(q, rec.reference))
+    assert error[501:].max() < 0.5  # from the accelerometer at once, exact on this motion
+    assert any("re-initialised" in w for w in handler.warnings(now=0.0))
