@@ -114,3 +114,15 @@ def test_a_refused_sample_repeats_the_last_smoothed_estimate():
     without = estimate(t[clean], gyro[clean], accel[clean], smooth=True)
     np.testing.assert_array_equal(with_gap.quaternion[clean], without.quaternion)
     np.testing.assert_array_equal(with_gap.quaternion[500], with_gap.quaternion[499])
+
+
+def test_where_the_backward_filter_cannot_start_the_forward_estimate_stands():
+    # the recording's last sample has an all-zero accelerometer: the backward filter, starting there,
+    # refuses it (NO_START, core/status.py); that row is the forward filter's, not a fusion with nothing
+    t, gyro, accel, _ = hover_with_bursts(np.radians([2.0, -3.0, 1.0]), seed=3, duration=10.0)
+    accel = accel.copy()
+    accel[-1] = 0.0
+    smoothed = estimate(t, gyro, accel, smooth=True)
+    causal = estimate(t, gyro, accel)
+    np.testing.assert_array_equal(smoothed.quaternion[-1], causal.quaternion[-1])
+    assert np.degrees(np.abs(smoothed.roll[-2:] - causal.roll[-2:])).max() < 1.0

@@ -203,6 +203,10 @@ def smooth(
         reversed_inputs = reversed_stream(t[accepted], gyro[accepted], accel[accepted], params.gyro_interval)
         backward, _ = _run(view, spec, backward_params, *reversed_inputs)
         fused = _fuse(view, forward[accepted], backward[::-1])
+        # where the backward filter has not started yet (the recording's last samples have no
+        # plausible accelerometer to start from: NO_START), the forward estimate alone
+        unstarted = ~backward[::-1]["initialized"]
+        fused[unstarted] = forward[accepted][unstarted]
     outputs = {
         "roll_pitch": np.full((n, 2), np.nan),
         "quaternion": np.full((n, 4), np.nan),
