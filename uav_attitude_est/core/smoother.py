@@ -37,6 +37,7 @@ of the last accepted one before it (NaN before the first).
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -159,23 +160,72 @@ def _run(mode: _Mode, spec, params: CommonParams, t, gyro, accel) -> tuple[np.nd
     return states, status
 
 
+@njit
+def _fuse_blocks(x_f, p_f, x_b, p_b, sign, roll, x, cov, total, factor):
+    """The two-filter fusion of every block (x (N, B, n), P (N, B, n, n)) into x, cov; the backward
+    block's components multiplied by `sign` first. Per block: S = P_f + P_b by Cholesky, S = L L^T,
+    K^T = S^-1 P_f, x = x_f + K (x_b - x_f), P = P_f - K P_f, then exactly symmetric. `total`,
+    `factor`: (n, n) scratch."""
+    n = sign.shape[0]
+    for k in range(x_f.shape[0]):
+        for block in range(x_f.shape[1]):
+            pf, pb = p_f[k, block], p_b[k, block]
+            for i in range(n):
+                for j in range(n):
+                    total[i, j] = pf[i, j] + sign[i] * sign[j] * pb[i, j]
+            for j in range(n):  # Cholesky factor, lower triangle
+                value = total[j, j]
+                for m in range(j):
+                    value -= factor[j, m] * factor[j, m]
+                factor[j, j] = math.sqrt(value)
+                for i in range(j + 1, n):
+                    value = total[i, j]
+                    for m in range(j):
+                        value -= factor[i, m] * factor[j, m]
+                    factor[i, j] = value / factor[j, j]
+            # K^T = S^-1 P_f, column by column of P_f, into `total` (no longer needed)
+            for c in range(n):
+                for i in range(n):  # forward substitution, L z = P_f[:, c]
+                    value = pf[i, c]
+                    for m in range(i):
+                        value -= factor[i, m] * total[m, c]
+                    total[i, c] = value / factor[i, i]
+                for i in range(n - 1, -1, -1):  # back substitution, L^T K^T[:, c] = z
+                    value = total[i, c]
+                    for m in range(i + 1, n):
+                        value -= factor[m, i] * total[m, c]
+                    total[i, c] = value / factor[i, i]
+            for i in range(n):  # K[i, j] = total[j, i]
+                difference = sign[i] * x_b[k, block, i] - x_f[k, block, i]
+                if roll and block == 0 and i == 0:
+                    difference = (difference + math.pi) % (2.0 * math.pi) - math.pi
+                factor[0, i] = difference
+            for i in range(n):
+                value = x_f[k, block, i]
+                for j in range(n):
+                    value += total[j, i] * factor[0, j]
+                x[k, block, i] = value
+            if roll and block == 0:
+                x[k, 0, 0] = (x[k, 0, 0] + math.pi) % (2.0 * math.pi) - math.pi
+            for i in range(n):
+                for j in range(i, n):
+                    value = pf[i, j]
+                    for m in range(n):
+                        value -= total[m, i] * pf[m, j]
+                    cov[k, block, i, j] = value
+            for i in range(n):
+                for j in range(i):
+                    cov[k, block, i, j] = cov[k, block, j, i]
+
+
 def _fuse(mode: _Mode, forward: np.ndarray, backward: np.ndarray) -> np.ndarray:
     """The two-filter fusion of the forward and (time-aligned) backward state records."""
     x_f, p_f = mode.blocks(forward)
     x_b, p_b = mode.blocks(backward)
+    x, cov = np.empty_like(x_f), np.empty_like(p_f)
+    n = x_f.shape[-1]
     sign = np.asarray(mode.reversed_sign)
-    x_b = x_b * sign
-    p_b = p_b * np.multiply.outer(sign, sign)
-    difference = x_b - x_f
-    if mode.roll:
-        difference[:, 0, 0] = (difference[:, 0, 0] + np.pi) % (2.0 * np.pi) - np.pi
-    # K^T = (P_f + P_b)^-1 P_f (both symmetric)
-    gain = np.swapaxes(np.linalg.solve(p_f + p_b, p_f), -1, -2)
-    x = x_f + np.einsum("...ij,...j->...i", gain, difference)
-    cov = p_f - gain @ p_f
-    cov = 0.5 * (cov + np.swapaxes(cov, -1, -2))
-    if mode.roll:
-        x[:, 0, 0] = (x[:, 0, 0] + np.pi) % (2.0 * np.pi) - np.pi
+    _fuse_blocks(x_f, p_f, x_b, p_b, sign, mode.roll, x, cov, np.empty((n, n)), np.empty((n, n)))
     fused = forward.copy()
     mode.store(fused, x, cov)
     return fused
