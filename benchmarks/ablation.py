@@ -8,6 +8,8 @@ on, the package defaults (every choice on), and the defaults with one choice off
 - `gyro_interval`: 'ending' (sample k covers (t_{k-1}, t_k]) against 'trapezoid';
 - `accel_lowpass_time`: the accelerometer low-passed in an inertial frame for 1 s (its first second
   the mean of the samples so far: the start from the first samples) against the raw reading;
+- `accel_disturbance_scale` (batista): Theta adapted to the mean square of the accelerometer's
+  innovation against a fixed Theta;
 - noise defaults: the mode's new noise and initial-bias values against its former ones.
 """
 
@@ -24,25 +26,31 @@ from uav_attitude_est import MODES, estimate
 from uav_attitude_est.core.modes import seed_filter_params
 from uav_attitude_est.core.params import SEED_FILTER_COMMON
 
-CHOICES = ("gyro_interval", "accel_lowpass_time", "noise defaults")
+# choices that are one parameter each; "noise defaults" is the rest of a mode's seed_filter values
+PARAMETER_CHOICES = ("gyro_interval", "accel_lowpass_time", "accel_disturbance_scale")
+
+
+def _choices(mode: str) -> list[str]:
+    seed = seed_filter_params(mode)
+    return [c for c in PARAMETER_CHOICES if c in seed] + ["noise defaults"]
 
 
 def _off(mode: str, choice: str) -> dict[str, object]:
     """The parameter values that switch `choice` off."""
     seed = seed_filter_params(mode)
     if choice == "noise defaults":
-        return {k: v for k, v in seed.items() if k not in SEED_FILTER_COMMON}
+        return {k: v for k, v in seed.items() if k not in SEED_FILTER_COMMON and k not in PARAMETER_CHOICES}
     return {choice: seed[choice]}
 
 
 def variants(mode: str) -> list[tuple[str, dict[str, object]]]:
     seed = seed_filter_params(mode)
     rows = [("seed's filter (all off)", seed)]
-    for choice in CHOICES:
+    for choice in _choices(mode):
         on = {k: v for k, v in seed.items() if k not in _off(mode, choice)}
         rows.append((f"  only {choice} on", on))
     rows.append(("defaults (all on)", {}))
-    rows += [(f"  {choice} off", _off(mode, choice)) for choice in CHOICES]
+    rows += [(f"  {choice} off", _off(mode, choice)) for choice in _choices(mode)]
     return rows
 
 

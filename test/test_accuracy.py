@@ -83,3 +83,18 @@ def test_estimates_are_causal_changing_the_future_leaves_the_past_unchanged(mode
         a, b = getattr(original, name), getattr(changed, name)
         np.testing.assert_array_equal(a[:cut], b[:cut], err_msg=name)  # bit for bit up to the change
         assert not np.array_equal(a[cut:], b[cut:], equal_nan=True) or name == "gyro_bias" and mode == "scalar"
+
+
+def test_batista_trusts_the_accelerometer_less_during_strong_linear_accelerations():
+    # accel_disturbance_scale (adaptive Theta from the innovation's mean square): in hover with
+    # bursts of 4 m/s^2 (a 24 deg error of the accelerometer's angle) the error from 15 s on is
+    # 0.80-0.81 of the fixed-Theta filter's (seeds 0-2: 1.60-1.74 deg against 2.00-2.15); at the
+    # 1 m/s^2 of the test above it changes the error by less than 0.01 deg (D stays far below s^2).
+    for seed in (0, 1):
+        t, gyro, accel, truth = hover_with_bursts(np.radians([2.0, -3.0, 1.0]), seed, burst=4.0)
+        after_15_s = t >= 15.0
+        errors = [
+            _rms_deg(inclination_error(estimate(t, gyro, accel, **values).quaternion, truth), after_15_s)
+            for values in ({}, {"accel_disturbance_scale": 0.0})
+        ]
+        assert errors[0] < 0.9 * errors[1], (seed, errors)

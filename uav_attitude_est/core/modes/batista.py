@@ -153,10 +153,6 @@ def _start(state, scratch, p):
     state.disturbance = 0.0
 
 
-# Innovations above this (m/s^2, about 100 g: beyond any MEMS accelerometer) count as this in D.
-_DISTURBANCE_CEILING = 1000.0
-
-
 @njit
 def _disturbance_factor(state, scratch, p, dt):
     """Theta's factor 1 + D / s^2 (`accel_disturbance_scale` s; 1 when s = 0), D updated first.
@@ -172,7 +168,7 @@ def _disturbance_factor(state, scratch, p, dt):
         return 1.0
     a, gravity = scratch.a_now, state.gravity
     squared = (a[0] - gravity[0]) ** 2 + (a[1] - gravity[1]) ** 2 + (a[2] - gravity[2]) ** 2
-    squared = min(squared, _DISTURBANCE_CEILING * _DISTURBANCE_CEILING)
+    squared = min(squared, 1e6)  # (1000 m/s^2)^2: with accel_max_g = inf a wild reading stays finite here
     state.disturbance += (1.0 - math.exp(-dt / p.accel_disturbance_time)) * (squared - state.disturbance)
     return 1.0 + state.disturbance / (scale * scale)
 
