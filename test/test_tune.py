@@ -53,7 +53,7 @@ def test_the_fit_lowers_the_error_of_a_bad_start_on_the_fitted_and_the_held_out_
     assert report["evaluations"] <= 40
     fit_row, holdout_row = report["bags"]
     assert (fit_row["role"], holdout_row["role"]) == ("fit", "holdout")
-    # measured: fitted 5.60 -> 4.05 deg, held out 5.55 -> 4.24 deg (the defaults: 4.52 and 4.43)
+    # measured: fitted 5.60 -> 4.06 deg, held out 5.55 -> 4.16 deg (the defaults: 4.38 and 4.27)
     assert fit_row["tuned"] < 0.8 * fit_row["start"]
     assert holdout_row["tuned"] < 0.85 * holdout_row["start"]
     # the start, 1e-4, and the fit's accel_noise moved up by decades (towards trusting the gyro)
@@ -154,6 +154,7 @@ def test_an_existing_output_is_refused_unless_forced(tmp_path, capsys):
         (["--params", "accel_lowpass_time"], "cannot be fitted in mode 'batista'; fittable:"),
         (["--params", "measurement_noise"], "cannot be fitted in mode 'batista'"),
         (["--holdout", str(FIT_BAG)], "both fitted and held out"),
+        (["--param", "accel_disturbance_scale=0", "--params", "accel_disturbance_scale"], "needs a start > 0"),
     ],
 )
 def test_wrong_requests_are_refused(tmp_path, capsys, args, message):
@@ -165,7 +166,9 @@ def test_wrong_requests_are_refused(tmp_path, capsys, args, message):
 def test_what_is_fitted_and_where_it_may_go():
     assert tuning.default_fitted("scalar") == ("angle_process_noise", "measurement_noise")
     assert tuning.default_fitted("augmented") == ("angle_process_noise", "measurement_noise", "bias_process_noise")
-    assert "initial_bias_variance" in tuning.fittable("batista")  # by --params, not by default
+    assert tuning.default_fitted("batista") == ("gravity_process_noise", "bias_process_noise", "accel_noise")
+    # by --params, not by default: initial variances, and settings whose 0 means off (searched from > 0)
+    assert {"initial_bias_variance", "accel_disturbance_scale"} <= set(tuning.fittable("batista"))
     assert tuning.check_fitted("batista", ["batista.accel_noise", "accel_noise"]) == ("accel_noise",)
     assert tuning.log_bounds("batista", "accel_noise", 0.1, 3.0) == (-3.0, 3.0)  # > 0 only: the decades bound
 

@@ -71,18 +71,17 @@ def score(recording: ScoredRecording, mode: str, params: Mapping[str, Any], warm
 
 
 def fittable(mode: str) -> tuple[str, ...]:
-    """The mode's own parameters that can be searched in log space: those whose Rule requires > 0."""
-    return tuple(
-        f.name
-        for f in dataclasses.fields(modes.params_class(mode))
-        if f.name not in COMMON_FIELDS and rule_of(f).minimum == 0.0 and rule_of(f).exclusive_minimum
-    )
+    """The mode's own numeric parameters that can be searched in log space: those whose Rule requires
+    >= 0 or > 0 (a parameter where 0 means "off" is searched from a start above 0)."""
+    rules = {f.name: rule_of(f) for f in dataclasses.fields(modes.params_class(mode)) if f.name not in COMMON_FIELDS}
+    return tuple(name for name, r in rules.items() if r.choices is None and r.minimum is not None and r.minimum >= 0)
 
 
 def default_fitted(mode: str) -> tuple[str, ...]:
-    """What `tune` fits unless told: the mode's noise intensities (process and measurement). The initial
-    variances (`initial_*`) only shape the first seconds, which a long recording hardly weighs."""
-    return tuple(name for name in fittable(mode) if not name.startswith("initial_"))
+    """What `tune` fits unless told: the mode's noise intensities, process and measurement (`*_noise`).
+    Not by default: the initial variances (`initial_*`), which only shape the first seconds, and the
+    settings of its other choices (time constants, scales), which `--params` can name."""
+    return tuple(name for name in fittable(mode) if name.endswith("_noise"))
 
 
 def check_fitted(mode: str, names: Sequence[str]) -> tuple[str, ...]:
@@ -166,6 +165,9 @@ def fit(
     fitted = check_fitted(mode, fitted if fitted is not None else default_fitted(mode))
     record = modes.make_params(mode, **start)  # checks `start`, and gives the others' defaults
     origin = {name: getattr(record, name) for name in fitted}
+    for name, value in origin.items():
+        if np.min(value) <= 0.0:
+            raise ValueError(f"parameter {name!r} starts at {value}: the search in log space needs a start > 0")
     bounds = [log_bounds(mode, name, origin[name], decades) for name in fitted]
 
     def params_at(x: NDArray[np.float64]) -> dict[str, Any]:
