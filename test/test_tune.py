@@ -220,3 +220,15 @@ def test_a_start_params_file_sets_the_start_and_its_other_values_are_kept(tmp_pa
     values = load_params_file(out, "kf_estimator")
     assert values["frame_id"] == "map" and values["accel_lowpass_time"] == 2.0  # not fitted: as the start had them
     assert values["batista.initial_bias_variance"] == 0.01  # not in the start file: the package default
+
+
+@pytest.mark.core
+def test_a_parameter_that_ends_at_the_edge_of_its_range_is_named(tmp_path, capsys):
+    # on the manoeuvre the accelerometer misleads: the fit trusts it less and less, up to the edge
+    args = ["--params", "accel_noise", "--decades", "1", "--max-evaluations", "16", "--out", tmp_path / "t.yaml"]
+    code, out, err = tune(capsys, FIT_BAG, *args, "--json")
+    assert code == 0, err
+    report = json.loads(out)
+    assert report["at_bound"] == ["accel_noise"] and report["tuned"]["accel_noise"] == 1.0  # 0.1 x 10^1
+    code, out, err = tune(capsys, FIT_BAG, *args, "--force")
+    assert "accel_noise ended at the edge of the search range (1 decades" in out

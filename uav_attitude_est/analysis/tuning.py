@@ -138,6 +138,7 @@ class TuningResult:
     tuned_error: float
     evaluations: int
     converged: bool  # the local search met its tolerances (else it stopped at the evaluation limit)
+    at_bound: tuple[str, ...] = ()  # fitted parameters that ended at the edge of their search range
 
 
 class _EvaluationLimit(Exception):
@@ -226,4 +227,7 @@ def fit(
         tuned_error=best[0],
         evaluations=len(seen),
         converged=converged,
+        at_bound=tuple(
+            name for name, x, (low, high) in zip(fitted, best[1], bounds, strict=True) if min(x - low, high - x) < 0.01
+        ),
     )

@@ -210,6 +210,7 @@ def run(args: argparse.Namespace) -> int:
                     "fitted": list(fitted),
                     "evaluations": result.evaluations,
                     "converged": result.converged,
+                    "at_bound": list(result.at_bound),
                     "start": {name: _ros_value(getattr(start_record, name)) for name in fitted},
                     "tuned": {name: _ros_value(getattr(tuned_record, name)) for name in fitted},
                     "bags": [
@@ -232,6 +233,11 @@ def run(args: argparse.Namespace) -> int:
         for n in fitted
     ]
     print(text_table(["parameter", "start", "tuned"], parameters))
+    if result.at_bound:
+        print(
+            f"tune: {', '.join(result.at_bound)} ended at the edge of the search range ({args.decades:g} decades "
+            "from the start, or the allowed range): a wider --decades may find more"
+        )
     body = [
         [row["bag"], row["role"], str(row["tuned"].samples)] + [f"{row[n].inclination_rmse:.3f}" for n in columns]
         for row in rows
