@@ -10,6 +10,11 @@ Where: `$NUMBA_CACHE_DIR/uav_attitude_est/<hash>` if NUMBA_CACHE_DIR is set, els
 `$XDG_CACHE_HOME/uav_attitude_est/numba/<hash>` (default `~/.cache/...`). If that folder cannot be
 created, numba falls back to its usual locations (beside the sources, or its user-wide cache).
 Set `NUMBA_DISABLE_JIT=1` to run everything as plain Python (for debugging).
+
+Every compiled function contracts a * b + c into one fused multiply-add where LLVM finds it
+(`fastmath={"contract"}`: one rounding instead of two, nothing else of fastmath: no reassociation,
+NaN and infinity kept) and uses numpy's error model (a division by zero gives inf or NaN instead of
+a check and an exception on every division).
 """
 
 from __future__ import annotations
@@ -60,3 +65,8 @@ if _SourceHashLocator not in CacheImpl._locator_classes:
     CacheImpl._locator_classes.insert(0, _SourceHashLocator)
 
 njit = numba.njit(cache=True, nogil=True, error_model="numpy", fastmath={"contract"})
+# For a function called once per sample with arrays that carry a reference count (a row view of the
+# inputs or outputs): numba inlines it into its caller before compiling, where the pairs of
+# reference count updates around the call cancel out. As a separate call, each array argument costs
+# two atomic updates per sample, more than the filter's whole step's inputs (issue 9, BENCHMARKS.md).
+inline = numba.njit(cache=True, nogil=True, error_model="numpy", fastmath={"contract"}, inline="always")

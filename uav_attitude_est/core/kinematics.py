@@ -27,7 +27,7 @@ import math
 import numpy as np
 
 from uav_attitude_est.core.frames import FLU_FROM_FRD_MATRIX
-from uav_attitude_est.core.jit import njit
+from uav_attitude_est.core.jit import inline, njit
 from uav_attitude_est.core.status import SampleStatus
 
 # Gyro bias output of a mode that does not estimate it (a compile-time constant for numba).
@@ -141,7 +141,7 @@ def wrap_angle(angle):
     return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
-@njit
+@inline
 def write_outputs(roll, pitch, bias_flu, cov_flu, frd, out_roll_pitch, out_quaternion, out_bias, out_cov):
     """Outputs in the IMU's own convention from the FLU-internal estimate.
 
@@ -238,7 +238,7 @@ NOT_FINITE, TIME_NOT_INCREASING = int(SampleStatus.NOT_FINITE), int(SampleStatus
 NO_START = int(SampleStatus.NO_START)
 
 
-@njit
+@inline
 def prepare_inputs(state, scratch, p, t, gyro, accel):
     """Check a sample, turn it into calibrated FLU inputs, and return (status, dt): a SampleStatus
     code (status.py, where each is defined) and the interval since the last sample (0 on a start).

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from uav_attitude_est.core import kinematics as km
-from uav_attitude_est.core.jit import njit
+from uav_attitude_est.core.jit import inline, njit
 from uav_attitude_est.core.modes.contract import ModeSpec, NoiseStatistics
 from uav_attitude_est.core.params import CommonParams, positive, spec
 
@@ -271,7 +271,7 @@ def _reinitialise(state, scratch, p):
         cov[i, i] = p.initial_gravity_variance
 
 
-@njit
+@inline
 def step(state, scratch, p, t, gyro, accel):
     """One sample; returns its SampleStatus code (core/status.py; negative: refused, state unchanged)."""
     status, dt = km.prepare_inputs(state, scratch, p, t, gyro, accel)
@@ -295,7 +295,7 @@ def step(state, scratch, p, t, gyro, accel):
     return status
 
 
-@njit
+@inline
 def read(state, p, out_roll_pitch, out_quaternion, out_bias, out_cov):
     cov = state.cov
     gx, gy, gz = state.gravity[0], state.gravity[1], state.gravity[2]
@@ -326,7 +326,7 @@ def read(state, p, out_roll_pitch, out_quaternion, out_bias, out_cov):
 @njit
 def update(state, scratch, p, t, gyro, accel):
     """`step` on the records of one-element arrays (the per-sample path)."""
-    return step(state[0], scratch[0], p[0], t, gyro, accel)
+    return step(state[0], scratch[0], p[0], t, (gyro[0], gyro[1], gyro[2]), (accel[0], accel[1], accel[2]))
 
 
 @njit
@@ -341,7 +341,9 @@ def run_batch(state, scratch, p, t, gyro, accel, out_roll_pitch, out_quaternion,
     left as the caller filled them)."""
     s, w, q = state[0], scratch[0], p[0]
     for k in range(t.shape[0]):
-        out_status[k] = step(s, w, q, t[k], gyro[k], accel[k])
+        # the sample as tuples, not row views: a view's reference count costs more than the step's inputs
+        gyro_k, accel_k = (gyro[k, 0], gyro[k, 1], gyro[k, 2]), (accel[k, 0], accel[k, 1], accel[k, 2])
+        out_status[k] = step(s, w, q, t[k], gyro_k, accel_k)
         if s.initialized:
             read(s, q, out_roll_pitch[k], out_quaternion[k], out_bias[k], out_cov[k])
 

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from uav_attitude_est.core import kinematics as km
-from uav_attitude_est.core.jit import njit
+from uav_attitude_est.core.jit import inline, njit
 from uav_attitude_est.core.modes.contract import ComplementaryPair, ModeSpec, NoiseStatistics, Sweep
 from uav_attitude_est.core.params import CommonParams, positive
 
@@ -114,7 +114,7 @@ def _correct(state, p, dt, predicted, measured):
     state.roll_pitch[0] = km.wrap_angle(state.roll_pitch[0])
 
 
-@njit
+@inline
 def step(state, scratch, p, t, gyro, accel):
     """One sample; returns its SampleStatus code (core/status.py; negative: refused, state unchanged).
     A re-initialisation after a gap is a start (no bias is estimated)."""
@@ -134,7 +134,7 @@ def step(state, scratch, p, t, gyro, accel):
     return status
 
 
-@njit
+@inline
 def read(state, p, out_roll_pitch, out_quaternion, out_bias, out_cov):
     roll_pitch = state.roll_pitch
     km.write_outputs(
@@ -153,7 +153,7 @@ def read(state, p, out_roll_pitch, out_quaternion, out_bias, out_cov):
 @njit
 def update(state, scratch, p, t, gyro, accel):
     """`step` on the records of one-element arrays (the per-sample path)."""
-    return step(state[0], scratch[0], p[0], t, gyro, accel)
+    return step(state[0], scratch[0], p[0], t, (gyro[0], gyro[1], gyro[2]), (accel[0], accel[1], accel[2]))
 
 
 @njit
@@ -168,7 +168,9 @@ def run_batch(state, scratch, p, t, gyro, accel, out_roll_pitch, out_quaternion,
     left as the caller filled them)."""
     s, w, q = state[0], scratch[0], p[0]
     for k in range(t.shape[0]):
-        out_status[k] = step(s, w, q, t[k], gyro[k], accel[k])
+        # the sample as tuples, not row views: a view's reference count costs more than the step's inputs
+        gyro_k, accel_k = (gyro[k, 0], gyro[k, 1], gyro[k, 2]), (accel[k, 0], accel[k, 1], accel[k, 2])
+        out_status[k] = step(s, w, q, t[k], gyro_k, accel_k)
         if s.initialized:
             read(s, q, out_roll_pitch[k], out_quaternion[k], out_bias[k], out_cov[k])
 
