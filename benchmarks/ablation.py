@@ -61,7 +61,7 @@ def main() -> None:
     datasets = load_datasets(args.datasets)
     for mode in MODES:
         print(f"\n{mode}: mean RMS inclination error (deg)")
-        print(f"{'':30s}" + "".join(f"{name:>9s}" for name in datasets))
+        print(f"{'':36s}" + "".join(f"{name:>9s}" for name in datasets))
         for label, params in variants(mode):
 
             def error(r, params=params, mode=mode):
@@ -69,7 +69,7 @@ def main() -> None:
                 return inclination_rmse_deg(estimate(imu.t, imu.gyro, imu.accel, mode=mode, **params).quaternion, r)
 
             means = [np.mean([error(r) for r in recs]) for recs in datasets.values()]
-            print(f"{label:30s}" + "".join(f"{m:9.3f}" for m in means), flush=True)
+            print(f"{label:36s}" + "".join(f"{m:9.3f}" for m in means), flush=True)
     print("\ncommand: python " + " ".join(shlex.quote(a) for a in sys.argv))
 
 
