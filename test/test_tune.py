@@ -154,6 +154,8 @@ def test_an_existing_output_is_refused_unless_forced(tmp_path, capsys):
         (["--params", "accel_lowpass_time"], "cannot be fitted in mode 'batista'; fittable:"),
         (["--params", "measurement_noise"], "cannot be fitted in mode 'batista'"),
         (["--holdout", str(FIT_BAG)], "both fitted and held out"),
+        (["--decades", "0"], "decades = 0.0: must be > 0"),
+        (["--max-evaluations", "0"], "max_evaluations = 0: must be >= 1"),
         (["--param", "accel_disturbance_scale=0", "--params", "accel_disturbance_scale"], "needs a start > 0"),
     ],
 )

@@ -162,6 +162,8 @@ def fit(
         raise ValueError("no recording to fit")
     if max_evaluations < 1:
         raise ValueError(f"max_evaluations = {max_evaluations}: must be >= 1")
+    if not decades > 0:
+        raise ValueError(f"decades = {decades}: must be > 0")
     start = dict(start or {})
     fitted = check_fitted(mode, fitted if fitted is not None else default_fitted(mode))
     record = modes.make_params(mode, **start)  # checks `start`, and gives the others' defaults
