@@ -126,7 +126,7 @@ def params_file_values(mode: str, tuned: dict[str, Any], from_file: dict[str, An
 
 
 def _shown(value: Any) -> str:
-    return "[" + ", ".join(f"{v:.4g}" for v in value) + "]" if isinstance(value, tuple) else f"{value:.4g}"
+    return "[" + ", ".join(f"{v:.4g}" for v in value) + "]" if isinstance(value, list) else f"{value:.4g}"
 
 
 def score_rows(
@@ -202,49 +202,44 @@ def run(args: argparse.Namespace) -> int:
         print(f"tune: {exc}", file=sys.stderr)
         return 1
     start_record, tuned_record = modes.make_params(mode, **start), modes.make_params(mode, **result.tuned)
-    if args.json:
-        print(
-            json.dumps(
-                {
-                    "mode": mode,
-                    "fitted": list(fitted),
-                    "evaluations": result.evaluations,
-                    "converged": result.converged,
-                    "at_bound": list(result.at_bound),
-                    "start": {name: _ros_value(getattr(start_record, name)) for name in fitted},
-                    "tuned": {name: _ros_value(getattr(tuned_record, name)) for name in fitted},
-                    "bags": [
-                        {"bag": row["bag"], "role": row["role"], "samples": row["tuned"].samples}
-                        | {name: row[name].inclination_rmse for name in columns}
-                        for row in rows
-                    ],
-                    "mean": means,
-                    "out": str(out),
-                },
-                indent=2,
-            )
-        )
-        return 0
-    held = f" ({len(roles['holdout'])} held out)" if roles["holdout"] else ""
-    print(f"tune: mode {mode}; fitting {', '.join(fitted)} on {len(roles['fit'])} bag(s){held}")
-    print(f"tune: {summary}")
-    parameters = [
-        [ros_parameter_name(mode, n), _shown(getattr(start_record, n)), _shown(getattr(tuned_record, n))]
-        for n in fitted
-    ]
-    print(text_table(["parameter", "start", "tuned"], parameters))
-    if result.at_bound:
-        print(
-            f"tune: {', '.join(result.at_bound)} ended at the edge of the search range ({args.decades:g} decades "
+    report = {
+        "mode": mode,
+        "fitted": list(fitted),
+        "evaluations": result.evaluations,
+        "converged": result.converged,
+        "at_bound": list(result.at_bound),
+        "start": {name: _ros_value(getattr(start_record, name)) for name in fitted},
+        "tuned": {name: _ros_value(getattr(tuned_record, name)) for name in fitted},
+        "bags": [
+            {"bag": row["bag"], "role": row["role"], "samples": row["tuned"].samples}
+            | {name: row[name].inclination_rmse for name in columns}
+            for row in rows
+        ],
+        "mean": means,
+        "out": str(out),
+    }
+    print(json.dumps(report, indent=2) if args.json else report_text(report, summary, args.decades))
+    return 0
+
+
+def report_text(report: dict[str, Any], summary: str, decades: float) -> str:
+    """The tables `tune` prints: the fitted parameters, then the error per bag and the means."""
+    mode, fitted = report["mode"], report["fitted"]
+    roles = [row["role"] for row in report["bags"]]
+    held = f" ({roles.count('holdout')} held out)" if "holdout" in roles else ""
+    lines = [f"tune: mode {mode}; fitting {', '.join(fitted)} on {roles.count('fit')} bag(s){held}", f"tune: {summary}"]
+    parameters = [[ros_parameter_name(mode, n), _shown(report["start"][n]), _shown(report["tuned"][n])] for n in fitted]
+    lines.append(text_table(["parameter", "start", "tuned"], parameters))
+    if report["at_bound"]:
+        lines.append(
+            f"tune: {', '.join(report['at_bound'])} ended at the edge of the search range ({decades:g} decades "
             "from the start, or the allowed range): a wider --decades may find more"
         )
-    body = [
-        [row["bag"], row["role"], str(row["tuned"].samples)] + [f"{row[n].inclination_rmse:.3f}" for n in columns]
-        for row in rows
-    ]
+    columns = [c for c in ("defaults", "start", "tuned") if c in report["bags"][0]]
+    body = [[r["bag"], r["role"], str(r["samples"])] + [f"{r[c]:.3f}" for c in columns] for r in report["bags"]]
     label = {"fit": "mean of the fitted bags", "holdout": "mean of the held-out bags"}
-    body += [[label[role], "", ""] + [f"{mean[n]:.3f}" for n in columns] for role, mean in means.items()]
-    print(text_table(["bag", "role", "samples", *columns], body))
-    print(f"(RMS inclination error, deg, scored as `evaluate --run {mode}` scores it)")
-    print(f"tune: wrote {out}")
-    return 0
+    body += [[label[role], "", ""] + [f"{mean[c]:.3f}" for c in columns] for role, mean in report["mean"].items()]
+    lines.append(text_table(["bag", "role", "samples", *columns], body))
+    lines.append(f"(RMS inclination error, deg, scored as `evaluate --run {mode}` scores it)")
+    lines.append(f"tune: wrote {report['out']}")
+    return "\n".join(lines)
