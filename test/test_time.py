@@ -1,6 +1,6 @@
-"""Stamps as real streams have them (issue 10): zero, repeated, going back, out of order, gaps over
-`max_gap`, a rate that changes mid-stream; on `estimate()` (the handler's differences in
-test_bad_samples.py and test_node_kf_estimator.py).
+"""Stamps as real streams have them (issue 10): zero, repeated, going back, out of order, a corrupt
+one far in the future, gaps over `max_gap`, a rate that changes mid-stream; on `estimate()` (the
+handler's differences in test_bad_samples.py and test_node_kf_estimator.py).
 
 The motion is sim.rotating_body (exact rates and specific force, no linear acceleration): the
 filters' usual error on it is below 0.5 deg once settled (test_filters.py), the bound used here
@@ -74,15 +74,31 @@ def test_repeated_and_out_of_order_stamps_are_refused_and_cost_nothing(mode):
 
 
 @pytest.mark.parametrize("mode", MODES)
-def test_stamps_going_back_are_refused_until_time_passes_the_last_taken(mode):
-    # in a batch there is no restart (the node restarts on a jump back over time_jump_reset): a
-    # second pass of the same samples is refused whole, the estimate held at the first pass's end
+def test_a_recording_played_twice_reinitialises_at_the_jump_back(mode):
+    # the same 5 s twice in one batch (a looped bag): the jump back is over max_gap, so the second
+    # pass starts again from its accelerometer (the node restarts before, on time_jump_reset), with
+    # the bias estimate of the first pass; small steps back stay refused (test above)
     rec = rotating_body(RATE, 5.0)
     twice = np.concatenate([rec.t, rec.t])
     e = estimate(twice, np.vstack([rec.gyro] * 2), np.vstack([rec.accel] * 2), mode=mode)
     n = len(rec.t)
-    assert (e.status[n:] == SampleStatus.TIME_NOT_INCREASING).all()
-    assert (e.quaternion[n:] == e.quaternion[n - 1]).all()
+    assert e.status[n] == SampleStatus.REINITIALISED and (e.status[n + 1 :] == SampleStatus.UPDATED).all()
+    error = _error_deg(e, np.vstack([rec.reference] * 2))
+    assert error[n] < 0.05 and error[n:].max() < SETTLED
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_one_corrupt_stamp_far_in_the_future_costs_two_reinitialisations_not_the_rest(mode):
+    # a stamp of 2^31 s in a recording at 1000 s: taken (a gap forward: re-initialised), then the
+    # next sample is 2^31 s back: re-initialised again; without that every later sample would be
+    # refused as not after the corrupt one, the rest of the recording lost
+    rec = rotating_body(RATE, 20.0)
+    t = 1000.0 + rec.t
+    t[1000] = 2.0**31
+    e = estimate(t, rec.gyro, rec.accel, mode=mode)
+    assert e.status[1000] == e.status[1001] == SampleStatus.REINITIALISED
+    assert np.count_nonzero(e.status[1:] != SampleStatus.UPDATED) == 2
+    assert _error_deg(e, rec.reference)[1000:].max() < SETTLED
 
 
 @pytest.mark.parametrize("mode", MODES)

@@ -258,7 +258,8 @@ def prepare_inputs(state, scratch, p, t, gyro, accel):
         if not (math.isfinite(gyro[i]) and math.isfinite(accel[i])):
             return NOT_FINITE, 0.0
     dt = t - state.t_prev
-    if state.initialized and not dt > 0.0:
+    back_over_gap = -dt > p.max_gap  # a recording looped, or the sample after a corrupt future stamp
+    if state.initialized and not dt > 0.0 and not back_over_gap:
         return TIME_NOT_INCREASING, 0.0
     sign, bias = p.imu_sign, p.accel_bias
     a_now, w_prev, a_prev = scratch.a_now, state.w_prev, state.a_prev
@@ -267,7 +268,7 @@ def prepare_inputs(state, scratch, p, t, gyro, accel):
         a_now[i] = sign[i] * (accel[i] - bias[i])
         a_squared += a_now[i] * a_now[i]
     plausible = p.accel_min_sq <= a_squared <= p.accel_max_sq
-    start = not state.initialized or dt > p.max_gap
+    start = not state.initialized or dt > p.max_gap or back_over_gap
     if start and not plausible:
         return NO_START, 0.0
     status = UPDATED if plausible else ACCEL_IMPLAUSIBLE

@@ -190,8 +190,9 @@ class CommonParams:
     max_gap: float = spec(
         1.0,
         "s",
-        "an interval between two samples longer than this is not integrated: the attitude and its "
-        "covariance restart from the accelerometer, the gyro bias estimate is kept. inf: never",
+        "an interval between two samples longer than this, forward or back (a gap, a recording "
+        "looped), is not integrated: the attitude and its covariance restart from the accelerometer, "
+        "the gyro bias estimate is kept; smaller steps back are refused. inf: never",
         minimum=0.0,
         exclusive_minimum=True,
         finite=False,

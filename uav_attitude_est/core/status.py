@@ -5,14 +5,18 @@ Zero and positive: the sample was taken and there is an estimate after it. Negat
 refused, the state is unchanged (the estimate, if any, is the previous sample's). Which samples get
 which code, in the order they are checked (kinematics.prepare_inputs):
 - NOT_FINITE: a stamp, gyro or accelerometer value is NaN or infinite.
-- TIME_NOT_INCREASING: the stamp is not after the last sample taken (repeated, or out of order).
+- TIME_NOT_INCREASING: the stamp is not after the last sample taken (repeated, or out of order),
+  by at most `max_gap`.
 - NO_START: the filter would (re)start from this sample (the first, or the first after a gap over
   `max_gap`) but its accelerometer is implausible (below); it waits for a plausible one.
 - STARTED: the first sample taken: the attitude from its accelerometer (eqs. 1-2), the gyro bias
   estimate from the `gyro_bias` parameter, the covariance P(0).
-- REINITIALISED: the interval since the last sample is longer than `max_gap`: too long to integrate
-  the gyro over, so the attitude (and its covariance) restarts from this accelerometer sample,
-  while the gyro bias estimate and its variance are kept (a gap does not change the gyro).
+- REINITIALISED: the interval since the last sample is longer than `max_gap`, either way: a gap, or
+  a stamp that much before the last (a recording looped; the sample after a corrupt stamp far in
+  the future, which itself re-initialised). Too long to integrate the gyro over, so the attitude
+  (and its covariance) restarts from this accelerometer sample, while the gyro bias estimate and its
+  variance are kept (a gap does not change the gyro). The node restarts the filter on a stamp back
+  by more than its `time_jump_reset` before the filter sees it.
 - GYRO_SATURATED: |w| >= `gyro_range` on some axis: the body turns at least that fast. The reading
   is clipped to +-gyro_range and integrated (the least the body turned), and the accelerometer
   correction is skipped: that fast, the accelerometer reads centripetal acceleration as well as
