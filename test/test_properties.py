@@ -81,9 +81,10 @@ def test_any_stream_gives_finite_unit_estimates_with_a_psd_covariance(mode, n, l
 
 
 # Recovery bound. After the burst the filter is in one of three situations: the burst refused
-# samples for longer than max_gap (1 s), and the first sane one re-initialises the attitude from the
-# accelerometer (exact here: no linear acceleration); the gyro was saturated, the tilt variance was
-# raised by (range dt)^2 per sample and the first correction takes the accelerometer; or neither,
+# samples for longer than max_gap (1 s), or a stamp jumped forward or back by more, and the first
+# sane one re-initialises the attitude from the accelerometer (exact here: no linear acceleration);
+# the gyro was saturated, the tilt variance was raised by (range dt)^2 per sample and the first
+# correction takes the accelerometer; or neither,
 # and the error left is the gyro integrated with held or clipped rates over less than max_gap (on
 # this motion, rates below 0.6 rad/s: at most ~20 deg), corrected at the filter's own rate. Its
 # slowest mode (batista, sqrt(Sigma_g / Theta) = 0.32 rad/s, time constant 3.2 s; the accelerometer
@@ -97,7 +98,7 @@ RECOVERY = 10.0  # s after the burst's last sample
     rate=st.sampled_from([50.0, 200.0, 1000.0]),
     start=st.floats(5.0, 10.0),
     length=st.floats(0.05, 3.0),
-    kinds=st.sets(st.sampled_from(range(7)), min_size=1),
+    kinds=st.sets(st.sampled_from(range(8)), min_size=1),
     seed=st.integers(0, 2**32 - 1),
 )
 def test_after_a_burst_of_garbage_the_error_returns_below_1_deg(mode, rate, start, length, kinds, seed):
@@ -118,8 +119,10 @@ def test_after_a_burst_of_garbage_the_error_returns_below_1_deg(mode, rate, star
             t[k] = t[k - 1]  # repeated stamp
         elif kind == 5:
             t[k] = t[k] - rng.uniform(0.0, 0.5)  # stamp back
-        else:
+        elif kind == 6:
             t[k] = math.nan
+        else:
+            t[k] = t[k] + rng.choice([5.0, 2.0**31])  # a corrupt stamp in the future
     e = estimate(t, gyro, accel, mode=mode)
     error = np.degrees(inclination_error(e.quaternion, rec.reference))
     after = rec.t >= start + length + RECOVERY
