@@ -64,7 +64,8 @@ NODE_SPECS: list[ParamSpec] = [
         "time_jump_reset",
         1.0,
         "a stamp this much earlier than the last one (a bag played again, a simulation restarted) restarts "
-        "the filter from that sample; smaller steps back are refused and counted",
+        "the filter from that sample; smaller steps back are refused and counted (unless over max_gap, "
+        "which re-initialises the attitude)",
         unit="s",
         minimum=0.0,
         exclusive_minimum=True,
