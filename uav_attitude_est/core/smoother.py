@@ -49,6 +49,9 @@ from uav_attitude_est.core.modes import augmented, batista, get, scalar
 from uav_attitude_est.core.params import CommonParams
 
 
+# One record loop and one read loop per mode, each calling that mode's compiled step / read by name:
+# numba does not cache a loop that takes the step as an argument (kinematics.py says the same of
+# run_batch), and recompiling it in every process would cost seconds.
 @njit
 def _record_scalar(state, scratch, p, t, gyro, accel, states, status):
     s, w, q = state[0], scratch[0], p[0]

@@ -14,7 +14,9 @@ accelerometer reading, kinematics.py):
   J = int_0^dt exp(-S(w) s) ds in closed form; x <- F x; P <- F P F^T + (F Sigma F^T + Sigma) dt / 2
   (the trapezoidal rule for the process noise integral).
 - correction: measurement a_k with variance Theta / dt; Joseph form for the covariance, so it
-  stays symmetric positive definite.
+  stays symmetric positive definite. Theta is adapted to linear accelerations by default:
+  Theta (1 + D / s^2), D the mean square of the innovation (`_disturbance_factor`,
+  `accel_disturbance_scale` s; 0 keeps Theta fixed, as in the seed).
 Both are computed by 3x3 blocks: the bias rows of F are [0, I] and C = [I, 0], so no product
 with them is ever formed, and P is symmetric, so only its upper triangle is (`_predict`, `_correct`).
 Roll and pitch are those of x1 (eq. 2); their covariance is the first-order image of P[0:3, 0:3].
