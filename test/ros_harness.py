@@ -39,6 +39,13 @@ def write_test_bag(
     return write_bag(path, imu={IMU_TOPIC: imu}, quaternions={REFERENCE_TOPIC: imu.reference_samples()})
 
 
+def assert_parameters(node: Node, values: dict[str, Any]) -> None:
+    """The node's parameters are these values (lists compared element by element)."""
+    for name, value in values.items():
+        got = node.get_parameter(name).value
+        assert list(got) == value if isinstance(value, list) else got == value, name
+
+
 def imu_messages(bag: Path) -> list[Imu]:
     """The bag's Imu messages, deserialized by rclpy from the stored bytes."""
     return [deserialize_message(m.data, Imu) for m in iter_raw(bag, [IMU_TOPIC])]

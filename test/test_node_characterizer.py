@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import yaml
 from rclpy.parameter import Parameter
-from ros_harness import Harness
+from ros_harness import Harness, assert_parameters
 from sensor_msgs.msg import Imu
 from std_srvs.srv import Trigger
 
@@ -119,9 +119,7 @@ def test_the_file_configures_kf_estimator_and_inclinometer(harness, tmp_path):
     loaded = Harness(args=["--ros-args", "--params-file", str(out)])  # as `ros2 run ... --params-file`
     try:
         kf = KfEstimator(context=loaded.context)
-        for name, value in values.items():
-            got = kf.get_parameter(name).value
-            assert list(got) == value if isinstance(value, list) else got == value, name
+        assert_parameters(kf, values)
         assert kf.config.params["batista"].accel_noise == values["batista.accel_noise"]
         inclinometer = Inclinometer(context=loaded.context)
         assert list(inclinometer.config.calibration.accel_bias) == values["accel_bias"]

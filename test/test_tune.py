@@ -74,7 +74,7 @@ def test_the_defaults_column_is_what_evaluate_reports(tuned, capsys):
 
 @pytest.mark.ros  # the node itself, in process
 def test_the_node_takes_the_params_file_and_its_values_reproduce_the_reported_error(tuned):
-    from ros_harness import Harness
+    from ros_harness import Harness, assert_parameters
 
     from uav_attitude_est.nodes.kf_estimator import KfEstimator
     from uav_attitude_est.nodes.kf_handler import SPECS
@@ -86,9 +86,7 @@ def test_the_node_takes_the_params_file_and_its_values_reproduce_the_reported_er
     loaded = Harness(args=["--ros-args", "--params-file", str(out)])  # as `ros2 run ... --params-file`
     try:
         node = KfEstimator(context=loaded.context)
-        for name, value in values.items():
-            got = node.get_parameter(name).value
-            assert list(got) == value if isinstance(value, list) else got == value, name
+        assert_parameters(node, values)
         assert node.config.mode == "batista"
         params = node.config.params["batista"]
         node.destroy_node()
