@@ -131,6 +131,46 @@ def flu_up_direction(roll, pitch, out):
     out[2] = cp * math.cos(roll)
 
 
+# A mode whose estimate is roll and pitch keeps the sines and cosines of their halves beside them
+# (state fields, `ANGLE_HALVES_FIELDS`): computed once per corrected estimate, they give the next
+# prediction's 'up' direction and the output quaternion, which would otherwise take two trig calls each.
+ANGLE_HALVES_FIELDS = [
+    ("halves", np.float64, 4),  # sin(roll/2), cos(roll/2), sin(pitch/2), cos(pitch/2) of `halves_of`
+    ("halves_of", np.float64, 2),  # rad, the roll and pitch they were computed from
+]
+
+
+@njit
+def keep_angle_halves(state):
+    """Compute and keep the halves' sines and cosines of `state.roll_pitch` (`ANGLE_HALVES_FIELDS`)."""
+    roll_pitch, halves = state.roll_pitch, state.halves
+    half_roll, half_pitch = 0.5 * roll_pitch[0], 0.5 * roll_pitch[1]
+    halves[0], halves[1] = math.sin(half_roll), math.cos(half_roll)
+    halves[2], halves[3] = math.sin(half_pitch), math.cos(half_pitch)
+    state.halves_of[0], state.halves_of[1] = roll_pitch[0], roll_pitch[1]
+
+
+@njit
+def angle_halves(state):
+    """sin(roll/2), cos(roll/2), sin(pitch/2), cos(pitch/2) of `state.roll_pitch`: those kept if they
+    belong to it, else computed (whatever wrote the angles: a start, `set_state`, the smoother). A
+    zeroed record keeps none: cos(roll/2) > 0 for every roll in [-pi, pi)."""
+    roll_pitch, kept, halves = state.roll_pitch, state.halves_of, state.halves
+    if roll_pitch[0] == kept[0] and roll_pitch[1] == kept[1] and halves[1] > 0.0:
+        return halves[0], halves[1], halves[2], halves[3]
+    half_roll, half_pitch = 0.5 * roll_pitch[0], 0.5 * roll_pitch[1]
+    return math.sin(half_roll), math.cos(half_roll), math.sin(half_pitch), math.cos(half_pitch)
+
+
+@njit
+def flu_up_from_halves(halves, out):
+    """`flu_up_direction` from the sines and cosines of roll/2 and pitch/2 (double-angle formulas)."""
+    sr, cr, sp, cp = halves
+    sin_roll, cos_roll = 2.0 * sr * cr, (cr - sr) * (cr + sr)
+    sin_pitch, cos_pitch = 2.0 * sp * cp, (cp - sp) * (cp + sp)
+    out[0], out[1], out[2] = -sin_pitch, cos_pitch * sin_roll, cos_pitch * cos_roll
+
+
 @njit
 def wrap_angle(angle):
     """Angle in [-pi, pi): a compare in the usual case (|angle| < 3 pi), a modulo otherwise."""
@@ -141,15 +181,36 @@ def wrap_angle(angle):
     return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
+@njit
+def half_angle(cosine, sine):
+    """(sin(x/2), cos(x/2)) of an angle x in [-pi, pi] from its cosine and sine, without trig calls:
+    each half-angle formula where it does not cancel (cos(x/2) >= 0, sin(x/2) has the sign of sin x)."""
+    if cosine >= 0.0:
+        c = math.sqrt(0.5 * (1.0 + cosine))
+        return sine / (2.0 * c), c
+    s = math.copysign(math.sqrt(0.5 * (1.0 - cosine)), sine)
+    return s, sine / (2.0 * s)
+
+
 @inline
 def write_outputs(roll, pitch, bias_flu, cov_flu, frd, out_roll_pitch, out_quaternion, out_bias, out_cov):
-    """Outputs in the IMU's own convention from the FLU-internal estimate.
+    """Outputs in the IMU's own convention from the FLU-internal estimate (`write_outputs_halves`)."""
+    half_roll, half_pitch = 0.5 * roll, 0.5 * pitch
+    halves = (math.sin(half_roll), math.cos(half_roll), math.sin(half_pitch), math.cos(half_pitch))
+    write_outputs_halves(roll, pitch, halves, bias_flu, cov_flu, frd, out_roll_pitch, out_quaternion, out_bias, out_cov)
+
+
+@inline
+def write_outputs_halves(
+    roll, pitch, halves, bias_flu, cov_flu, frd, out_roll_pitch, out_quaternion, out_bias, out_cov
+):
+    """Outputs in the IMU's own convention from the FLU-internal estimate; `halves` = sin and cos of
+    roll/2, then of pitch/2.
 
     Quaternion: IMU-to-world (z up), zero yaw (ZYX), scalar-last; for FRD, the FLU tilt times the
     180 deg turn about x. Roll/pitch: FRD pitch is the negated FLU pitch (nose up positive).
     """
-    cr, sr = math.cos(roll / 2.0), math.sin(roll / 2.0)
-    cp, sp = math.cos(pitch / 2.0), math.sin(pitch / 2.0)
+    sr, cr, sp, cp = halves
     x, y, z, w = sr * cp, cr * sp, -sr * sp, cr * cp
     if frd:
         # q * (1, 0, 0, 0): the FLU-from-FRD turn

@@ -52,7 +52,8 @@ STATE = km.record_dtype(
         ("roll_pitch", np.float64, 2),  # rad, FLU
         ("bias", np.float64, 2),  # rad/s, x- and y-gyro bias (FLU): roll's and pitch's
         ("cov", np.float64, (2, 2, 2)),  # cov[axis]: covariance of (angle, bias) of that axis
-    ],
+    ]
+    + km.ANGLE_HALVES_FIELDS,
 )
 SCRATCH = scalar.SCRATCH
 PARAMS = km.record_dtype(
@@ -94,7 +95,7 @@ def _predict(state, scratch, p, dt):
     rate[0] = scratch.w_mean[0] - state.bias[0]
     rate[1] = scratch.w_mean[1] - state.bias[1]
     rate[2] = scratch.w_mean[2] - p.gyro_bias[2]
-    km.flu_up_direction(state.roll_pitch[0], state.roll_pitch[1], up)
+    km.flu_up_from_halves(km.angle_halves(state), up)
     km.rotate_gravity(rate, dt, up, up)
     for axis in range(2):
         c = state.cov[axis]
@@ -121,6 +122,7 @@ def _correct(state, p, dt, predicted, measured):
         c[0, 1] = c[1, 0] = p01 - gain_angle * p01
         c[1, 1] = p11 - gain_bias * p01
     state.roll_pitch[0] = km.wrap_angle(state.roll_pitch[0])
+    km.keep_angle_halves(state)
 
 
 @njit
@@ -156,13 +158,13 @@ def step(state, scratch, p, t, gyro, accel):
 
 @inline
 def read(state, p, out_roll_pitch, out_quaternion, out_bias, out_cov):
-    # FLU values into the outputs first; write_outputs then only applies the frame's signs in place
+    # FLU values into the outputs first; write_outputs_halves then only applies the frame's signs in place
     out_bias[0], out_bias[1], out_bias[2] = state.bias[0], state.bias[1], np.nan
     out_cov[0, 0], out_cov[1, 1] = state.cov[0, 0, 0], state.cov[1, 0, 0]
     out_cov[0, 1] = out_cov[1, 0] = 0.0
-    roll_pitch = state.roll_pitch
-    km.write_outputs(
-        roll_pitch[0], roll_pitch[1], out_bias, out_cov, p.frd, out_roll_pitch, out_quaternion, out_bias, out_cov
+    roll, pitch, halves = state.roll_pitch[0], state.roll_pitch[1], km.angle_halves(state)
+    km.write_outputs_halves(
+        roll, pitch, halves, out_bias, out_cov, p.frd, out_roll_pitch, out_quaternion, out_bias, out_cov
     )
 
 

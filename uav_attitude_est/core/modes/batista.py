@@ -319,10 +319,17 @@ def read(state, p, out_roll_pitch, out_quaternion, out_bias, out_cov):
             t01 += j_roll[i] * c * j_pitch[k]
             t10 += j_pitch[i] * c * j_roll[k]
             t11 += j_pitch[i] * c * j_pitch[k]
-    # into out_cov, exactly symmetric; write_outputs then only applies the frame's signs in place
+    # into out_cov, exactly symmetric; write_outputs_halves then only applies the frame's signs in place
     out_cov[0, 0], out_cov[1, 1] = t00, t11
     out_cov[0, 1] = out_cov[1, 0] = 0.5 * (t01 + t10)
-    km.write_outputs(roll, pitch, state.bias, out_cov, p.frd, out_roll_pitch, out_quaternion, out_bias, out_cov)
+    # the quaternion's half angles from x1's direction cosines (cos roll = gz / h, cos pitch = h / n):
+    # no trig call for angles just computed by atan2
+    n = math.sqrt(n2)
+    sr, cr = km.half_angle(gz / h, gy / h) if h2 > 0.0 else (0.0, 1.0)
+    sp, cp = km.half_angle(h / n, -gx / n) if n2 > 0.0 else (0.0, 1.0)
+    km.write_outputs_halves(
+        roll, pitch, (sr, cr, sp, cp), state.bias, out_cov, p.frd, out_roll_pitch, out_quaternion, out_bias, out_cov
+    )
 
 
 @njit

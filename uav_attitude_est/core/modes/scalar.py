@@ -54,7 +54,8 @@ STATE = km.record_dtype(
     [
         ("roll_pitch", np.float64, 2),  # rad, FLU
         ("cov", np.float64, (2, 2)),  # rad^2, diagonal: the two axes are independent filters
-    ],
+    ]
+    + km.ANGLE_HALVES_FIELDS,
 )
 SCRATCH = km.record_dtype(
     km.INPUT_SCRATCH_FIELDS,
@@ -96,7 +97,7 @@ def _predict(state, scratch, p, dt):
     rate, up = scratch.rate, scratch.up
     for i in range(3):
         rate[i] = scratch.w_mean[i] - p.gyro_bias[i]
-    km.flu_up_direction(state.roll_pitch[0], state.roll_pitch[1], up)
+    km.flu_up_from_halves(km.angle_halves(state), up)
     km.rotate_gravity(rate, dt, up, up)
     for axis in range(2):
         state.cov[axis, axis] = state.cov[axis, axis] + p.angle_process_noise[axis] * dt
@@ -112,6 +113,7 @@ def _correct(state, p, dt, predicted, measured):
         state.roll_pitch[axis] = predicted[axis] + gain * km.wrap_angle(measured[axis] - predicted[axis])
         state.cov[axis, axis] = (1.0 - gain) * variance
     state.roll_pitch[0] = km.wrap_angle(state.roll_pitch[0])
+    km.keep_angle_halves(state)
 
 
 @inline
@@ -137,9 +139,10 @@ def step(state, scratch, p, t, gyro, accel):
 @inline
 def read(state, p, out_roll_pitch, out_quaternion, out_bias, out_cov):
     roll_pitch = state.roll_pitch
-    km.write_outputs(
+    km.write_outputs_halves(
         roll_pitch[0],
         roll_pitch[1],
+        km.angle_halves(state),
         km.NOT_ESTIMATED,
         state.cov,
         p.frd,
