@@ -8,8 +8,8 @@ on, the package defaults (every choice on), and the defaults with one choice off
 - `gyro_interval`: 'ending' (sample k covers (t_{k-1}, t_k]) against 'trapezoid';
 - `accel_lowpass_time`: the accelerometer low-passed in an inertial frame for 1 s (its first second
   the mean of the samples so far: the start from the first samples) against the raw reading;
-- `accel_disturbance_scale` (batista): Theta adapted to the mean square of the accelerometer's
-  innovation against a fixed Theta;
+- `accel_disturbance_scale`: the accelerometer's noise adapted to the mean square of its
+  innovation against a fixed noise;
 - noise defaults: the mode's new noise and initial-bias values against its former ones.
 """
 

@@ -21,5 +21,7 @@ kf_estimator:
       angle_process_noise: [0.0001, 0.0001]
       measurement_noise: [0.0003, 0.0003]
       initial_angle_variance: 0.1
+      accel_disturbance_scale: 5.0
+      accel_disturbance_time: 0.5
       bias_process_noise: [1.0e-08, 1.0e-08]
       initial_bias_variance: 0.0001

@@ -23,5 +23,5 @@ kf_estimator:
       accel_noise: 0.1
       initial_gravity_variance: 1.0
       initial_bias_variance: 0.01
-      accel_disturbance_scale: 3.0
+      accel_disturbance_scale: 5.0
       accel_disturbance_time: 0.5

@@ -21,3 +21,5 @@ kf_estimator:
       angle_process_noise: [0.0001, 0.0001]
       measurement_noise: [0.0001, 0.0001]
       initial_angle_variance: 0.1
+      accel_disturbance_scale: 5.0
+      accel_disturbance_time: 0.5

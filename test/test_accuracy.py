@@ -85,16 +85,18 @@ def test_estimates_are_causal_changing_the_future_leaves_the_past_unchanged(mode
         assert not np.array_equal(a[cut:], b[cut:], equal_nan=True) or name == "gyro_bias" and mode == "scalar"
 
 
-def test_batista_trusts_the_accelerometer_less_during_strong_linear_accelerations():
-    # accel_disturbance_scale (adaptive Theta from the innovation's mean square): in hover with
-    # bursts of 4 m/s^2 (a 24 deg error of the accelerometer's angle) the error from 15 s on is
-    # 0.80-0.81 of the fixed-Theta filter's (seeds 0-2: 1.60-1.74 deg against 2.00-2.15); at the
-    # 1 m/s^2 of the test above it changes the error by less than 0.01 deg (D stays far below s^2).
+@pytest.mark.parametrize("mode", MODES)
+def test_the_accelerometer_is_trusted_less_during_strong_linear_accelerations(mode):
+    # accel_disturbance_scale (the accelerometer's noise adapted to its innovation's mean square): in
+    # hover with bursts of 4 m/s^2 (a 24 deg error of the accelerometer's angle), no gyro bias, the
+    # error from 15 s on is 0.87-0.89 of the fixed-noise filter's for every mode (seeds 0-2; batista
+    # 1.70-1.86 deg against 1.96-2.11). The bound leaves 0.04 of that. At the 1 m/s^2 of the bias
+    # test above, D stays far below s^2 and the errors move by less than 0.05 deg.
     for seed in (0, 1):
-        t, gyro, accel, truth = hover_with_bursts(np.radians([2.0, -3.0, 1.0]), seed, burst=4.0)
+        t, gyro, accel, truth = hover_with_bursts(np.zeros(3), seed, burst=4.0)
         after_15_s = t >= 15.0
         errors = [
-            _rms_deg(inclination_error(estimate(t, gyro, accel, **values).quaternion, truth), after_15_s)
+            _rms_deg(inclination_error(estimate(t, gyro, accel, mode=mode, **values).quaternion, truth), after_15_s)
             for values in ({}, {"accel_disturbance_scale": 0.0})
         ]
-        assert errors[0] < 0.9 * errors[1], (seed, errors)
+        assert errors[0] < 0.93 * errors[1], (seed, errors)

@@ -237,6 +237,7 @@ INPUT_STATE_FIELDS = [
     ("a_prev", np.float64, 3),  # m/s^2, its calibrated accelerometer reading (FLU)
     ("a_lowpass", np.float64, 3),  # m/s^2, accelerometer low-passed in an inertial frame, body axes (FLU)
     ("lowpass_elapsed", np.float64),  # s since the first sample, for the low-pass's start (mean)
+    ("disturbance", np.float64),  # m^2/s^4: mean square of the accelerometer's innovation (disturbance_factor)
 ]
 # What every mode's scratch record holds: this step's inputs (recomputed from the state each step).
 INPUT_SCRATCH_FIELDS = [
@@ -258,6 +259,7 @@ COMMON_PARAMS_FIELDS = [
     ("accel_max_sq", np.float64),  # (m/s^2)^2: |a|^2 above it is implausible (accel_max_g * gravity)^2
     ("gyro_range", np.float64),  # rad/s: |w| at or above it on an axis is saturated
     ("max_gap", np.float64),  # s: a longer interval re-initialises the attitude
+    ("gravity", np.float64),  # m/s^2
 ]
 
 
@@ -280,6 +282,7 @@ def pack_common(params, packed: np.ndarray) -> None:
     packed["accel_max_sq"] = (params.accel_max_g * params.gravity) ** 2
     packed["gyro_range"] = params.gyro_range
     packed["max_gap"] = params.max_gap
+    packed["gravity"] = params.gravity
 
 
 def pack(params, dtype: np.dtype) -> np.ndarray:
@@ -370,6 +373,31 @@ def saturation_variance(p, dt):
     (gyro_range dt) is taken as its standard deviation, so the next corrections trust the
     accelerometer again rather than the integrated gyro."""
     return (p.gyro_range * dt) ** 2
+
+
+@njit
+def disturbance_factor(state, p, dt, accel, direction, magnitude):
+    """The factor 1 + D / s^2 of the accelerometer's noise (`accel_disturbance_scale` s; 1 when
+    s = 0), D updated first: the adaptive measurement noise of every mode (`p` a mode's packed
+    record with the fields `accel_disturbance_scale` and `accel_disturbance_time`).
+
+    Linear accelerations are not white noise of a fixed intensity: they come in bursts. Their power
+    is measured by the innovation of the raw reading, `accel - magnitude * direction` (the
+    predicted gravity reaction in body axes: batista's x1, or g times the predicted 'up' of scalar
+    and augmented), averaged by a first-order low-pass (time constant `accel_disturbance_time`);
+    where it is large the accelerometer is trusted less: innovation-based adaptive estimation of
+    the measurement noise (Mehra, IEEE Trans. Automatic Control 15(2), 1970). Near hover with a
+    converged filter D is the accelerometer's noise, far below s^2, and nothing changes.
+    """
+    scale = p.accel_disturbance_scale
+    if scale <= 0.0:
+        return 1.0
+    r0 = accel[0] - magnitude * direction[0]
+    r1 = accel[1] - magnitude * direction[1]
+    r2 = accel[2] - magnitude * direction[2]
+    squared = min(r0 * r0 + r1 * r1 + r2 * r2, 1e6)  # (1000 m/s^2)^2: finite even with accel_max_g = inf
+    state.disturbance += (1.0 - math.exp(-dt / p.accel_disturbance_time)) * (squared - state.disturbance)
+    return 1.0 + state.disturbance / (scale * scale)
 
 
 @njit

@@ -118,6 +118,25 @@ def positive(unit: str, description: str, default: Any, length: int | None = Non
     return spec(default, unit, description, minimum=0.0, exclusive_minimum=True, length=length)
 
 
+def accel_disturbance_scale() -> Any:
+    """The adaptive accelerometer noise's scale s (m/s^2), a field of every mode's record
+    (`kinematics.disturbance_factor`)."""
+    return spec(
+        5.0,
+        "m/s^2",
+        "adaptive accelerometer noise: the mode's accelerometer (inclinometer) noise times 1 + D / this^2, "
+        "D the mean square of the accelerometer's innovation (the reading minus the predicted gravity: "
+        "linear acceleration, noise and tilt error) over accel_disturbance_time; the linear-acceleration "
+        "level at which the accelerometer counts half. 0: fixed noise (the seed's filters)",
+        minimum=0.0,
+    )
+
+
+def accel_disturbance_time() -> Any:
+    """The time constant (s) of the adaptive accelerometer noise's mean square."""
+    return positive("s", "time constant of the mean square D of accel_disturbance_scale (first-order low-pass)", 0.5)
+
+
 def rule_of(f: dataclasses.Field) -> Rule:
     return f.metadata["rule"]
 

@@ -64,6 +64,8 @@ PARAMS = km.record_dtype(
         ("measurement_noise", np.float64, 2),
         ("initial_angle_variance", np.float64),
         ("initial_bias_variance", np.float64),
+        ("accel_disturbance_scale", np.float64),
+        ("accel_disturbance_time", np.float64),
     ],
 )
 
@@ -108,12 +110,14 @@ def _predict(state, scratch, p, dt):
 
 
 @njit
-def _correct(state, p, dt, predicted, measured):
-    """H = [1, 0], measurement variance R / dt; P = P- - K S K^T written so that it stays symmetric."""
+def _correct(state, scratch, p, dt, predicted, measured):
+    """H = [1, 0], measurement variance R' / dt, R' = R (1 + D / s^2) adapted to linear
+    accelerations (`kinematics.disturbance_factor`); P = P- - K S K^T written so that it stays symmetric."""
+    factor = km.disturbance_factor(state, p, dt, scratch.a_now, scratch.up, p.gravity)
     for axis in range(2):
         c = state.cov[axis]
         p00, p01, p11 = c[0, 0], c[0, 1], c[1, 1]
-        innovation_variance = p00 + p.measurement_noise[axis] / dt
+        innovation_variance = p00 + factor * p.measurement_noise[axis] / dt
         gain_angle, gain_bias = p00 / innovation_variance, p01 / innovation_variance
         innovation = km.wrap_angle(measured[axis] - predicted[axis])
         state.roll_pitch[axis] = predicted[axis] + gain_angle * innovation
@@ -147,7 +151,7 @@ def step(state, scratch, p, t, gyro, accel):
         predicted = _predict(state, scratch, p, dt)
         km.lowpass_accel(state, scratch, p, scratch.rate, dt)
         if status == km.UPDATED:
-            _correct(state, p, dt, predicted, km.flu_roll_pitch(scratch.a_measured))
+            _correct(state, scratch, p, dt, predicted, km.flu_roll_pitch(scratch.a_measured))
         else:  # correction skipped (status.py): the prediction is the estimate
             state.roll_pitch[0], state.roll_pitch[1] = predicted
             if status == km.GYRO_SATURATED:
@@ -238,5 +242,5 @@ SPEC = ModeSpec(
     colour="tab:orange",
     complementary_pair=ComplementaryPair("(18)", "14", _complementary_pair),
     sweep=Sweep("R, with Q fixed", "18-19, 24-25", _r_variants),
-    seed_filter=(("measurement_noise", (1e-3, 1e-3)),),
+    seed_filter=(("measurement_noise", (1e-3, 1e-3)), ("accel_disturbance_scale", 0.0)),
 )

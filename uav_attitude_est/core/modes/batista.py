@@ -15,7 +15,7 @@ accelerometer reading, kinematics.py):
   (the trapezoidal rule for the process noise integral).
 - correction: measurement a_k with variance Theta / dt; Joseph form for the covariance, so it
   stays symmetric positive definite. Theta is adapted to linear accelerations by default:
-  Theta (1 + D / s^2), D the mean square of the innovation (`_disturbance_factor`,
+  Theta (1 + D / s^2), D the mean square of the innovation (`kinematics.disturbance_factor`,
   `accel_disturbance_scale` s; 0 keeps Theta fixed, as in the seed).
 Both are computed by 3x3 blocks: the bias rows of F are [0, I] and C = [I, 0], so no product
 with them is ever formed, and P is symmetric, so only its upper triangle is (`_predict`, `_correct`).
@@ -32,7 +32,7 @@ import numpy as np
 from uav_attitude_est.core import kinematics as km
 from uav_attitude_est.core.jit import inline, njit
 from uav_attitude_est.core.modes.contract import ModeSpec, NoiseStatistics
-from uav_attitude_est.core.params import CommonParams, positive, spec
+from uav_attitude_est.core.params import CommonParams, accel_disturbance_scale, accel_disturbance_time, positive
 
 # Default tuning (issue 8): with the accelerometer low-passed in an inertial frame for 1 s
 # (accel_lowpass_time), Theta = 0.1 (crossover sqrt(Sigma_g/Theta) = 0.32 rad/s; was 1.0 on the raw
@@ -61,18 +61,8 @@ class BatistaParams(CommonParams):
         "m^2/s^4", "P(0)[0:3,0:3]: variance of the first accelerometer sample", 1.0
     )
     initial_bias_variance: float = positive("rad^2/s^2", "P(0)[3:6,3:6]: variance of the initial gyro bias", 1e-2)
-    accel_disturbance_scale: float = spec(
-        3.0,
-        "m/s^2",
-        "adaptive Theta: Theta (1 + D / this^2), D the mean square of the accelerometer's innovation "
-        "(a_k minus the predicted x1: linear acceleration, noise and tilt error) over "
-        "accel_disturbance_time; the linear-acceleration level at which the accelerometer counts half. "
-        "0: Theta fixed (the seed's filter)",
-        minimum=0.0,
-    )
-    accel_disturbance_time: float = positive(
-        "s", "time constant of the mean square D of accel_disturbance_scale (first-order low-pass)", 0.5
-    )
+    accel_disturbance_scale: float = accel_disturbance_scale()
+    accel_disturbance_time: float = accel_disturbance_time()
 
 
 STATE = km.record_dtype(
@@ -81,7 +71,6 @@ STATE = km.record_dtype(
         ("gravity", np.float64, 3),  # x1, m/s^2: body-axes gravity reaction (FLU)
         ("bias", np.float64, 3),  # x2, rad/s: gyro bias (FLU)
         ("cov", np.float64, (6, 6)),  # P of (x1, x2)
-        ("disturbance", np.float64),  # m^2/s^4: mean square of the accelerometer's innovation (D)
     ],
 )
 # Scratch of a step: nothing is allocated per sample, no buffer holds two things. Only the blocks
@@ -152,27 +141,6 @@ def _start(state, scratch, p):
     state.cov[:, :] = 0.0
     for i in range(3):
         state.cov[i, i], state.cov[3 + i, 3 + i] = p.initial_gravity_variance, p.initial_bias_variance
-    state.disturbance = 0.0
-
-
-@njit
-def _disturbance_factor(state, scratch, p, dt):
-    """Theta's factor 1 + D / s^2 (`accel_disturbance_scale` s; 1 when s = 0), D updated first.
-
-    Linear accelerations are not white noise of a fixed intensity: they come in bursts. Their power
-    is measured by the innovation of the raw reading, a_k - x1 (x1 predicted, before this
-    correction), averaged by a first-order low-pass (time constant `accel_disturbance_time`); where
-    it is large the accelerometer is trusted less, in the spirit of Sage-Husa / innovation-based
-    adaptive estimation of the measurement noise (Mehra, IEEE Trans. Automatic Control 15(2),
-    1970). Near hover with a converged filter D is the accelerometer's noise, far below s^2."""
-    scale = p.accel_disturbance_scale
-    if scale <= 0.0:
-        return 1.0
-    a, gravity = scratch.a_now, state.gravity
-    squared = (a[0] - gravity[0]) ** 2 + (a[1] - gravity[1]) ** 2 + (a[2] - gravity[2]) ** 2
-    squared = min(squared, 1e6)  # (1000 m/s^2)^2: with accel_max_g = inf a wild reading stays finite here
-    state.disturbance += (1.0 - math.exp(-dt / p.accel_disturbance_time)) * (squared - state.disturbance)
-    return 1.0 + state.disturbance / (scale * scale)
 
 
 @njit
@@ -232,7 +200,7 @@ def _correct(state, scratch, p, dt):
     P = (I - K C) P- (I - K C)^T + (Theta / dt) K K^T (symmetric positive definite whatever the
     rounding), with (I - K C) P- = P- - K P-[0:3, :]; only the upper triangle is computed, then mirrored."""
     cov, gain, inverse, joseph = state.cov, scratch.gain, scratch.inverse, scratch.joseph
-    measurement_variance = p.accel_noise * _disturbance_factor(state, scratch, p, dt) / dt
+    measurement_variance = p.accel_noise * km.disturbance_factor(state, p, dt, scratch.a_now, state.gravity, 1.0) / dt
     innovation_cov = scratch.fp_gg  # F P is no longer needed
     for i in range(3):
         for j in range(3):

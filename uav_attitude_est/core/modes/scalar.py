@@ -25,7 +25,7 @@ import numpy as np
 from uav_attitude_est.core import kinematics as km
 from uav_attitude_est.core.jit import inline, njit
 from uav_attitude_est.core.modes.contract import ComplementaryPair, ModeSpec, NoiseStatistics, Sweep
-from uav_attitude_est.core.params import CommonParams, positive
+from uav_attitude_est.core.params import CommonParams, accel_disturbance_scale, accel_disturbance_time, positive
 
 # Default tuning (issue 8): the inclinometer angles of the accelerometer low-passed in an inertial
 # frame (accel_lowpass_time, 1 s), with a gyro-to-inclinometer crossover of sqrt(Q/R) = 1 rad/s:
@@ -47,6 +47,8 @@ class ScalarParams(CommonParams):
         "rad^2*s", "R: intensity of the inclinometer angle noise, [roll, pitch]", (1e-4, 1e-4), length=2
     )
     initial_angle_variance: float = positive("rad^2", "P(0)[0,0]: variance of the first inclinometer angle", 0.1)
+    accel_disturbance_scale: float = accel_disturbance_scale()
+    accel_disturbance_time: float = accel_disturbance_time()
 
 
 STATE = km.record_dtype(
@@ -70,6 +72,8 @@ PARAMS = km.record_dtype(
         ("angle_process_noise", np.float64, 2),
         ("measurement_noise", np.float64, 2),
         ("initial_angle_variance", np.float64),
+        ("accel_disturbance_scale", np.float64),
+        ("accel_disturbance_time", np.float64),
     ],
 )
 
@@ -105,11 +109,13 @@ def _predict(state, scratch, p, dt):
 
 
 @njit
-def _correct(state, p, dt, predicted, measured):
-    """K = P / (P + R / dt); angle = predicted + K (measured - predicted), roll innovation wrapped."""
+def _correct(state, scratch, p, dt, predicted, measured):
+    """K = P / (P + R' / dt); angle = predicted + K (measured - predicted), roll innovation wrapped.
+    R' = R (1 + D / s^2), adapted to linear accelerations (`kinematics.disturbance_factor`)."""
+    factor = km.disturbance_factor(state, p, dt, scratch.a_now, scratch.up, p.gravity)
     for axis in range(2):
         variance = state.cov[axis, axis]
-        gain = variance / (variance + p.measurement_noise[axis] / dt)
+        gain = variance / (variance + factor * p.measurement_noise[axis] / dt)
         state.roll_pitch[axis] = predicted[axis] + gain * km.wrap_angle(measured[axis] - predicted[axis])
         state.cov[axis, axis] = (1.0 - gain) * variance
     state.roll_pitch[0] = km.wrap_angle(state.roll_pitch[0])
@@ -127,7 +133,7 @@ def step(state, scratch, p, t, gyro, accel):
         predicted = _predict(state, scratch, p, dt)
         km.lowpass_accel(state, scratch, p, scratch.rate, dt)
         if status == km.UPDATED:
-            _correct(state, p, dt, predicted, km.flu_roll_pitch(scratch.a_measured))
+            _correct(state, scratch, p, dt, predicted, km.flu_roll_pitch(scratch.a_measured))
         else:  # correction skipped (status.py): the prediction is the estimate
             state.roll_pitch[0], state.roll_pitch[1] = predicted
             if status == km.GYRO_SATURATED:
@@ -227,5 +233,5 @@ SPEC = ModeSpec(
     colour="tab:blue",
     complementary_pair=ComplementaryPair("(15)", "13", _complementary_pair),
     sweep=Sweep("R/Q ratios", "15-17, 22-23", _ratio_variants),
-    seed_filter=(("measurement_noise", (1e-3, 1e-3)),),
+    seed_filter=(("measurement_noise", (1e-3, 1e-3)), ("accel_disturbance_scale", 0.0)),
 )
