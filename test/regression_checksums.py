@@ -10,9 +10,11 @@ import argparse
 import hashlib
 import json
 import math
+import struct
 import sys
 import tempfile
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -62,15 +64,28 @@ def _yaml(value: object) -> str:
     return json.dumps(value)
 
 
-def replay_checksums(bags: list[Path]) -> dict[str, str]:
-    """sha256 of the output messages (in bag order) that `replay` writes, per bag and mode. Hashed as the
-    repr of the deserialized message (exact for floats), not as CDR bytes: rclpy leaves CDR padding
-    bytes uninitialised, so equal messages can serialize to different bytes."""
-    from rclpy.serialization import deserialize_message
+def _hash_message(message: object, h: Any) -> None:
+    """Feed a deserialized (rosbags) message's field values to `h`, in definition order, exactly
+    (float64 bytes, not text). Not the CDR bytes: rclpy leaves CDR padding bytes uninitialised, so
+    equal messages can serialize to different bytes."""
+    for name in message.__dataclass_fields__:
+        value = getattr(message, name)
+        if hasattr(value, "__dataclass_fields__"):
+            _hash_message(value, h)
+        elif isinstance(value, np.ndarray):
+            h.update(np.ascontiguousarray(value).tobytes())
+        elif isinstance(value, str):
+            h.update(value.encode() + b"\0")
+        elif isinstance(value, float):
+            h.update(struct.pack("<d", value))
+        else:
+            h.update(struct.pack("<q", value))
 
-    from uav_attitude_est.data.bags import iter_raw
+
+def replay_checksums(bags: list[Path]) -> dict[str, str]:
+    """sha256 of the output messages (in bag order) that `replay` writes, per bag and mode."""
+    from uav_attitude_est.data.bags import TYPESTORE, iter_raw
     from uav_attitude_est.tools.cli import main
-    from uav_attitude_est.tools.ros_types import message_class
 
     out = {}
     with tempfile.TemporaryDirectory() as tmp:
@@ -85,11 +100,10 @@ def replay_checksums(bags: list[Path]) -> dict[str, str]:
                 if main(["replay", *args]) != 0:
                     raise RuntimeError(f"replay of {bag} failed")
                 h = hashlib.sha256()
-                for raw in iter_raw(target):
-                    if raw.topic in ("/attitude_est", "/gyro_bias", "/imu/data", "/roll_pitch"):
-                        h.update(raw.topic.encode())
-                        h.update(raw.timestamp.to_bytes(8, "little"))
-                        h.update(repr(deserialize_message(raw.data, message_class(raw.msgtype))).encode())
+                for raw in iter_raw(target, ("/attitude_est", "/gyro_bias", "/imu/data", "/roll_pitch")):
+                    h.update(raw.topic.encode())
+                    h.update(raw.timestamp.to_bytes(8, "little"))
+                    _hash_message(TYPESTORE.deserialize_cdr(raw.data, raw.msgtype), h)
                 out[f"{bag.name}/{mode}"] = h.hexdigest()[:32]
     return out
 
