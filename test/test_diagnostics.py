@@ -6,11 +6,13 @@ stops must turn the status to ERROR within a period after INPUT_TIMEOUT.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
+from uav_attitude_est.core import modes
 from uav_attitude_est.core.status import SampleStatus
 from uav_attitude_est.nodes.diagnostics import (
     ERROR,
@@ -31,7 +33,7 @@ def _feed(monitor: InputMonitor, arrivals, stamps) -> None:
         monitor.add(arrival, stamp)
 
 
-def _running_filter(refused=None, restarts=0, trace=0.02, flagged=None) -> FilterFigures:
+def _running_filter(refused=None, restarts=0, trace=0.02, flagged=None, bias_axes="xyz") -> FilterFigures:
     return FilterFigures(
         mode="batista",
         ready=True,
@@ -42,6 +44,7 @@ def _running_filter(refused=None, restarts=0, trace=0.02, flagged=None) -> Filte
         restarts=restarts,
         gyro_bias=(0.01, -0.02, 0.005),
         gyro_bias_std=(0.001, 0.001, 0.002),
+        bias_axes=bias_axes,
         covariance_trace=trace,
     )
 
@@ -76,6 +79,7 @@ def test_kf_estimator_ok_then_error_when_the_input_stops():
     assert status.name == "kf_estimator: attitude filter" and status.hardware_id == "imu_link"
     assert status.values["input rate (Hz)"] == "100.0" and status.values["stamp period (ms)"] == "10.000"
     assert status.values["gyro bias (deg/s)"] == "[0.573, -1.15, 0.286]"
+    assert status.values["gyro bias std (deg/s)"] == "[0.0573, 0.0573, 0.115]"
     # nothing for 0.5 s: still fine; for more than INPUT_TIMEOUT: ERROR, saying how long
     assert diagnostics.status("imu_link", monitor.take(now=1.49), _running_filter()).level == OK
     stopped = diagnostics.status("imu_link", monitor.take(now=0.99 + INPUT_TIMEOUT + 0.5), _running_filter())
@@ -118,11 +122,12 @@ def test_kf_estimator_warns_of_samples_published_with_the_correction_skipped():
 @pytest.mark.core
 def test_kf_estimator_before_input_while_compiling_and_a_broken_covariance():
     diagnostics = KfEstimatorDiagnostics("kf_estimator", "/imu/data_raw")
-    compiling = FilterFigures("batista", False, 40, 0, {}, {}, 0, (math.nan,) * 3, (math.nan,) * 3, math.nan)
+    compiling = FilterFigures("batista", False, 40, 0, {}, {}, 0, None, None, "", math.nan)
     monitor = InputMonitor(now=0.0)
     first = diagnostics.status("", monitor.take(now=1.0), compiling)
     assert first.level == WARN
     assert first.message == "no input yet on /imu/data_raw; filter compiling (40 samples queued)"
+    assert first.values["gyro bias (deg/s)"] == first.values["gyro bias std (deg/s)"] == "-"  # no filter yet
     _feed(monitor, 1.0 + np.arange(100) * 0.01, 1000.0 + np.arange(100) * 0.01)
     broken = diagnostics.status("imu_link", monitor.take(now=2.0), _running_filter(trace=math.nan))
     assert broken.level == ERROR and broken.message == "filter covariance is not finite"
@@ -244,3 +249,24 @@ def test_node_publishes_its_status_at_1_hz_and_an_error_when_the_input_stops(bag
         assert {v.key: v.value for v in stopped.values}["samples received"] == "250"
     finally:
         h.close()
+
+
+@pytest.mark.core
+@pytest.mark.parametrize(
+    ("mode", "shown"),
+    [
+        ("scalar", "[fixed (parameter), fixed (parameter), fixed (parameter)]"),
+        ("augmented", "[0.0573, 0.0573, fixed (parameter)]"),
+    ],
+)
+def test_the_gyro_bias_std_of_an_axis_not_estimated_says_it_is_the_parameter(mode, shown):
+    # what kf_estimator passes: the filter's variance, NaN on the axes the mode does not estimate
+    figures = dataclasses.replace(
+        _running_filter(bias_axes=modes.get(mode).bias_axes), mode=mode, gyro_bias_std=(0.001, 0.001, math.nan)
+    )
+    monitor = InputMonitor(now=0.0)
+    _feed(monitor, np.arange(100) * 0.01, 1000.0 + np.arange(100) * 0.01)
+    values = (
+        KfEstimatorDiagnostics("kf_estimator", "/imu/data_raw").status("imu", monitor.take(now=1.0), figures).values
+    )
+    assert values["gyro bias std (deg/s)"] == shown

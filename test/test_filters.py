@@ -5,7 +5,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from uav_attitude_est import MODES, estimate, make_filter, make_params
-from uav_attitude_est.core import design
+from uav_attitude_est.core import design, modes
 from uav_attitude_est.core.frames import vectors_in_frame
 from uav_attitude_est.core.inclinometer import roll_pitch_from_accel
 from uav_attitude_est.core.modes import seed_filter_params
@@ -125,7 +125,7 @@ def test_per_sample_and_batch_agree(mode):
         assert abs(f.roll - batch.roll[k]) <= 1e-12 and abs(f.pitch - batch.pitch[k]) <= 1e-12
     np.testing.assert_allclose(f.quaternion, batch.quaternion[-1], atol=1e-12, rtol=0)
     np.testing.assert_allclose(f.tilt_covariance, batch.tilt_covariance[-1], atol=1e-12, rtol=0)
-    np.testing.assert_array_equal(np.isnan(f.gyro_bias), np.isnan(batch.gyro_bias[-1]))
+    np.testing.assert_allclose(f.gyro_bias, batch.gyro_bias[-1], atol=1e-12, rtol=0)
 
 
 @pytest.mark.parametrize("mode", MODES)
@@ -223,6 +223,30 @@ def test_parameters_are_checked_with_their_names():
 
 @pytest.mark.parametrize("mode", MODES)
 @pytest.mark.parametrize("frame", ["flu", "frd"])
+def test_the_gyro_bias_output_is_the_bias_subtracted_the_parameter_where_not_estimated(mode, frame):
+    # issue 10: nothing non-finite is returned. On the axes a mode does not estimate (scalar: all,
+    # augmented: z) the output is the `gyro_bias` parameter it subtracts, in the IMU's axes, bit for
+    # bit, on every row: also across a re-initialisation (a gap over max_gap) and with a given
+    # initial bias (which sets the estimated axes only)
+    rec = rotating_body(100, 10.0, GYRO_BIAS)
+    t = rec.t + np.where(np.arange(len(rec.t)) >= 500, 2.0, 0.0)
+    gyro, accel, bias = (vectors_in_frame(v, frame) for v in (rec.gyro, rec.accel, GYRO_BIAS))
+    fixed = [i for i, axis in enumerate("xyz") if axis not in modes.get(mode).bias_axes]
+    estimated = [i for i in range(3) if i not in fixed]
+    est = estimate(t, gyro, accel, mode=mode, imu_frame=frame, gyro_bias=tuple(bias))
+    assert SampleStatus.REINITIALISED in est.status and np.isfinite(est.gyro_bias).all()
+    np.testing.assert_array_equal(est.gyro_bias[:, fixed], np.broadcast_to(bias[fixed], (len(t), len(fixed))))
+    f = make_filter(mode, imu_frame=frame, gyro_bias=tuple(bias))
+    f.initialize(t[0], gyro[0], accel[0], gyro_bias=bias + 0.1)
+    np.testing.assert_array_equal(f.gyro_bias[fixed], bias[fixed])
+    np.testing.assert_allclose(f.gyro_bias[estimated], bias[estimated] + 0.1, atol=1e-15)
+    # its variance: NaN exactly where the parameter stands in (no variance known of a calibration)
+    variance = f.gyro_bias_variance
+    assert np.isnan(variance[fixed]).all() and (variance[estimated] > 0).all()
+
+
+@pytest.mark.parametrize("mode", MODES)
+@pytest.mark.parametrize("frame", ["flu", "frd"])
 def test_a_given_initial_state_replaces_the_first_accelerometer_sample(mode, frame):
     rec = rotating_body(100, 10.0, GYRO_BIAS)
     gyro, accel = vectors_in_frame(rec.gyro, frame), vectors_in_frame(rec.accel, frame)
@@ -230,9 +254,8 @@ def test_a_given_initial_state_replaces_the_first_accelerometer_sample(mode, fra
     initial = {"roll": 0.5, "pitch": -0.2, "gyro_bias": bias}
     batch = estimate(rec.t, gyro, accel, mode=mode, initial=initial, imu_frame=frame)
     assert batch.roll[0] == pytest.approx(0.5) and batch.pitch[0] == pytest.approx(-0.2)
-    if mode != "scalar":
-        estimated = ~np.isnan(batch.gyro_bias[0])
-        np.testing.assert_allclose(batch.gyro_bias[0][estimated], bias[estimated], atol=1e-12)
+    estimated = [i for i, axis in enumerate("xyz") if axis in modes.get(mode).bias_axes]
+    np.testing.assert_allclose(batch.gyro_bias[0][estimated], bias[estimated], atol=1e-12)
     f = make_filter(mode, imu_frame=frame)
     f.initialize(rec.t[0], gyro[0], accel[0], **initial)
     for k in range(1, len(rec.t)):

@@ -27,7 +27,6 @@ pytestmark = pytest.mark.core
 
 PROPERTIES = settings(derandomize=True, max_examples=40, deadline=None, database=None)
 GARBAGE = (math.nan, math.inf, -math.inf, 0.0, 1e300, -1e300, 1e-300)
-BIAS_AXES = {"scalar": 0, "augmented": 2, "batista": 3}
 
 
 def _stream(n: int, log_rate: float, garbage: float, seed: int):
@@ -70,7 +69,7 @@ def test_any_stream_gives_finite_unit_estimates_with_a_psd_covariance(mode, n, l
     q, cov = e.quaternion[first:], e.tilt_covariance[first:]
     assert np.isfinite(q).all() and np.isfinite(cov).all()
     assert np.isfinite(e.roll[first:]).all() and np.isfinite(e.pitch[first:]).all()
-    assert np.isfinite(e.gyro_bias[first:, : BIAS_AXES[mode]]).all()
+    assert np.isfinite(e.gyro_bias[first:]).all()  # the parameter on the axes not estimated
     np.testing.assert_allclose(np.linalg.norm(q, axis=1), 1.0, atol=1e-12)
     np.testing.assert_array_equal(cov, np.swapaxes(cov, 1, 2))
     eigenvalues = np.linalg.eigvalsh(cov)

@@ -54,7 +54,7 @@ def step(state, scratch, p, t, gyro, accel):
 def read(state, p, out_roll_pitch, out_quaternion, out_bias, out_cov):
     s, q = state[0], p[0]
     rp = s.roll_pitch
-    km.write_outputs(rp[0], rp[1], km.NOT_ESTIMATED, s.cov, q.frd, out_roll_pitch, out_quaternion, out_bias, out_cov)
+    km.write_outputs(rp[0], rp[1], q.gyro_bias, s.cov, q.frd, out_roll_pitch, out_quaternion, out_bias, out_cov)
 
 
 @njit

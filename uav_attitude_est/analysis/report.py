@@ -188,8 +188,8 @@ def _bias_figure(inp: ReportInput, runs: dict[str, Estimate], out: Path) -> Figu
     fig, axes = plt.subplots(3, 1, figsize=(9, 6.5), sharex=True)
     for i, (ax, axis) in enumerate(zip(axes, "xyz", strict=True)):
         for mode in _bias_modes():
-            b = runs[mode].gyro_bias[:, i]
-            if np.any(np.isfinite(b)):
+            if axis in modes.get(mode).bias_axes:  # elsewhere its output is the constant parameter
+                b = runs[mode].gyro_bias[:, i]
                 ax.plot(_rel(runs[mode].t, t0), np.degrees(b), color=colour_of(mode), label=mode)
         if inp.true_gyro_bias is not None:
             ax.plot(

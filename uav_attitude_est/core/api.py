@@ -26,14 +26,16 @@ class Estimate:
 
     A refused sample's row (status < 0) repeats the previous estimate. Rows before the first sample
     taken (leading refused samples: non-finite, or an implausible accelerometer to start from) have
-    no estimate: NaN, their status says why. From the first sample taken on every row is finite
-    (gyro_bias NaN where the mode does not estimate it, on every row)."""
+    no estimate: NaN, their status says why. From the first sample taken on every row is finite.
+    `gyro_bias` is the bias the filter subtracts from the gyro: its estimate on the axes the mode
+    estimates (`ModeSpec.bias_axes`), the `gyro_bias` parameter on the others (scalar: all three,
+    augmented: z)."""
 
     t: NDArray[np.float64]  # (N,) s
     quaternion: NDArray[np.float64]  # (N, 4) x, y, z, w: IMU to z-up world, zero yaw
     roll: NDArray[np.float64]  # (N,) rad
     pitch: NDArray[np.float64]  # (N,) rad
-    gyro_bias: NDArray[np.float64]  # (N, 3) rad/s, NaN where the mode does not estimate it
+    gyro_bias: NDArray[np.float64]  # (N, 3) rad/s, IMU axes; the parameter where not estimated
     tilt_covariance: NDArray[np.float64]  # (N, 2, 2) rad^2, of roll and pitch
     status: NDArray[np.int8]  # (N,) SampleStatus codes (core/status.py)
     mode: str
@@ -63,9 +65,9 @@ class AttitudeFilter:
     inclinometer, eqs. 1-2) and the `gyro_bias` parameter. A refused sample (negative status: a
     non-finite value, a stamp not after the previous one, no plausible accelerometer to start
     from) leaves the state and the outputs unchanged. After an update: `roll`, `pitch` (rad),
-    `quaternion` (x, y, z, w; IMU to z-up world, zero yaw), `gyro_bias` (rad/s, NaN where the
-    mode does not estimate it), `tilt_covariance` (2x2, rad^2, of roll and pitch); `state` is
-    the mode's state record.
+    `quaternion` (x, y, z, w; IMU to z-up world, zero yaw), `gyro_bias` (rad/s, the bias
+    subtracted: the estimate, or the `gyro_bias` parameter on axes the mode does not estimate),
+    `tilt_covariance` (2x2, rad^2, of roll and pitch); `state` is the mode's state record.
     """
 
     def __init__(self, mode: str, params: CommonParams | None = None) -> None:
@@ -210,7 +212,11 @@ class AttitudeFilter:
 
     @property
     def gyro_bias_variance(self) -> NDArray[np.float64]:
-        """Variance (rad^2/s^2) of each gyro bias estimate, IMU axes; NaN where it is not estimated."""
+        """Variance (rad^2/s^2) of each gyro bias estimate, IMU axes; NaN on the axes the mode does not
+        estimate (`spec.bias_axes`). There the filter subtracts the `gyro_bias` parameter as exact: it
+        has no variance of it to give, and a 0 would read as a perfectly known bias, which a
+        calibration is not. (A diagnostic of the filter, not one of its estimates: /diagnostics shows
+        those axes as 'fixed (parameter)'.)"""
         return self.spec.gyro_bias_variance(self._state[0]) if self.initialized else np.full(3, np.nan)
 
     @property

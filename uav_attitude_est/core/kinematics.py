@@ -30,9 +30,6 @@ from uav_attitude_est.core.frames import FLU_FROM_FRD_MATRIX
 from uav_attitude_est.core.jit import inline, njit
 from uav_attitude_est.core.status import SampleStatus
 
-# Gyro bias output of a mode that does not estimate it (a compile-time constant for numba).
-NOT_ESTIMATED = np.full(3, np.nan)
-
 # Below this fraction of `gravity` an accelerometer reading is not a gravity direction (an all-zero
 # dropout, free fall): its correction is skipped (status.py).
 ACCEL_MIN_G = 0.1

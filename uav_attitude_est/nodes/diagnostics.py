@@ -152,13 +152,21 @@ class FilterFigures:
     refused: Mapping[str, int]  # samples refused, by cause
     flagged: Mapping[str, int]  # samples published with the correction skipped or re-initialised, by cause
     restarts: int
-    gyro_bias: Sequence[float]  # rad/s, IMU axes, NaN where not estimated
-    gyro_bias_std: Sequence[float]  # rad/s
+    gyro_bias: Sequence[float] | None  # rad/s, IMU axes, as published (None: no filter yet)
+    gyro_bias_std: Sequence[float] | None  # rad/s, read on `bias_axes` only
+    bias_axes: str  # the axes the mode estimates (ModeSpec.bias_axes); the others are the parameter
     covariance_trace: float
 
 
-def _triple(v: Sequence[float], scale: float = 1.0) -> str:
-    return "[" + ", ".join(f"{x * scale:.3g}" for x in v) + "]"
+FIXED = "fixed (parameter)"  # a gyro bias std on an axis the mode does not estimate
+
+
+def _triple(v: Sequence[float] | None, scale: float = 1.0, axes: str = "xyz") -> str:
+    """`[x, y, z]` scaled; an axis not in `axes` is the `gyro_bias` parameter, shown as such; "-"
+    before there is a filter."""
+    if v is None:
+        return "-"
+    return "[" + ", ".join(f"{x * scale:.3g}" if a in axes else FIXED for a, x in zip("xyz", v, strict=True)) + "]"
 
 
 class KfEstimatorDiagnostics:
@@ -195,7 +203,7 @@ class KfEstimatorDiagnostics:
             "samples queued at start-up": str(kf.queued),
             "samples dropped at start-up": str(kf.dropped_at_start),
             "gyro bias (deg/s)": _triple(kf.gyro_bias, 180.0 / math.pi),
-            "gyro bias std (deg/s)": _triple(kf.gyro_bias_std, 180.0 / math.pi),
+            "gyro bias std (deg/s)": _triple(kf.gyro_bias_std, 180.0 / math.pi, kf.bias_axes),
             "covariance trace": f"{kf.covariance_trace:.4g}",
         }
         return _status(self.name, hardware_id, problems, f"running, {inputs.rate:.0f} Hz", values)

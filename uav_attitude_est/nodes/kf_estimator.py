@@ -111,8 +111,9 @@ class KfEstimator(Node):
             refused={} if h is None else dict(h.refused_by_cause),
             flagged={} if h is None else dict(h.flagged_by_cause),
             restarts=0 if h is None else h.restarts,
-            gyro_bias=(math.nan,) * 3 if h is None else h.filter.gyro_bias.tolist(),
-            gyro_bias_std=(math.nan,) * 3 if h is None else np.sqrt(h.filter.gyro_bias_variance).tolist(),
+            gyro_bias=None if h is None else h.filter.gyro_bias.tolist(),
+            gyro_bias_std=None if h is None else np.sqrt(h.filter.gyro_bias_variance).tolist(),
+            bias_axes="" if h is None else h.filter.spec.bias_axes,
             covariance_trace=math.nan if h is None else h.filter.covariance_trace,
         )
         hardware_id = "" if self._last_input is None else cdr.frame_id(self._last_input)

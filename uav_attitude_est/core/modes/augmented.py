@@ -4,7 +4,8 @@ Model per axis, state x = [angle, b] (roll with the x-gyro bias, pitch with the 
     d/dt [angle, b] = [[0, -1], [0, 0]] [angle, b] + [1, 0] w_m + noise,    y = [1, 0] x + n,
 with intensities Q = diag(q_angle, q_bias) (rad^2/s, rad^2/s^3) and R (rad^2*s). Its stationary
 gain is the CARE solution (design.py; [sqrt(3), -1] for Q = I, R = 1) and the complementary pair
-(18). The z-gyro bias is not observable from gravity: the `gyro_bias` parameter's z is used.
+(18). The z-gyro bias is not observable from gravity: the `gyro_bias` parameter's z is used (and
+is the z of the `gyro_bias` output).
 
 Sampled form (per sample, dt from the stamps):
 - prediction: the mean gyro rate minus the bias estimate turns the body-axes 'up' direction
@@ -163,7 +164,8 @@ def step(state, scratch, p, t, gyro, accel):
 @inline
 def read(state, p, out_roll_pitch, out_quaternion, out_bias, out_cov):
     # FLU values into the outputs first; write_outputs_halves then only applies the frame's signs in place
-    out_bias[0], out_bias[1], out_bias[2] = state.bias[0], state.bias[1], np.nan
+    # z is not estimated: the `gyro_bias` parameter's z, the value `_predict` subtracts
+    out_bias[0], out_bias[1], out_bias[2] = state.bias[0], state.bias[1], p.gyro_bias[2]
     out_cov[0, 0], out_cov[1, 1] = state.cov[0, 0, 0], state.cov[1, 0, 0]
     out_cov[0, 1] = out_cov[1, 0] = 0.0
     roll, pitch, halves = state.roll_pitch[0], state.roll_pitch[1], km.angle_halves(state)

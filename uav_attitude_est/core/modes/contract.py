@@ -62,7 +62,8 @@ class ModeSpec:
       arrays (the per-sample path); a `SampleStatus` code (core/status.py; negative: refused, state
       unchanged), as `kinematics.prepare_inputs` gives it; the mode decides per code what to do;
     - `read(state, p, roll_pitch, quaternion, gyro_bias, tilt_covariance)`: outputs in the IMU's
-      convention into the given (2,), (4,), (3,), (2, 2) arrays;
+      convention into the given (2,), (4,), (3,), (2, 2) arrays; `gyro_bias` is the bias the step
+      subtracts: the estimate on `bias_axes`, the `gyro_bias` parameter on the others (never NaN);
     - `run_batch(state, scratch, p, t, gyro, accel, roll_pitch, quaternion, gyro_bias, tilt_covariance,
       status)`: `update` per sample, its code into `status` (N,) int8, then `read` into the (N, ...)
       arrays once the filter has started (rows before are left as they are).
@@ -87,7 +88,7 @@ class ModeSpec:
     run_batch: Callable[..., None]
     noise_parameters: Callable[[NoiseStatistics], dict[str, Any]]
     gyro_bias_variance: Callable[[Any], NDArray[np.float64]]
-    bias_axes: str  # gyro bias axes it estimates ("" none, "xy", "xyz"); the others' output is NaN
+    bias_axes: str  # gyro bias axes it estimates ("" none, "xy", "xyz"); the others' output: the parameter
     colour: str  # matplotlib colour of its lines in the report
     complementary_pair: ComplementaryPair | None = None
     sweep: Sweep | None = None

@@ -13,7 +13,8 @@ Sampled form (per sample, dt from the stamps):
 - correction: `K = P / (P + R / dt)`, `angle += K (angle_m - angle)` with the roll innovation
   wrapped to [-pi, pi). For small `L dt`, K = 1 - exp(-L dt) + O((L dt)^3): the exact sampled
   continuous filter, whatever the rate. The steady-state gain is the CARE gain (design.py).
-Gyro bias is not estimated: the `gyro_bias` parameter (a calibration) is subtracted.
+Gyro bias is not estimated: the `gyro_bias` parameter (a calibration) is subtracted, and is the
+`gyro_bias` output.
 """
 
 from __future__ import annotations
@@ -149,7 +150,7 @@ def read(state, p, out_roll_pitch, out_quaternion, out_bias, out_cov):
         roll_pitch[0],
         roll_pitch[1],
         km.angle_halves(state),
-        km.NOT_ESTIMATED,
+        p.gyro_bias,  # not estimated: the parameter it subtracts (FLU; write_outputs_halves turns it back)
         state.cov,
         p.frd,
         out_roll_pitch,
@@ -228,7 +229,7 @@ SPEC = ModeSpec(
     read=read_record,
     run_batch=run_batch,
     noise_parameters=noise_parameters,
-    gyro_bias_variance=lambda state: np.full(3, np.nan),  # a fixed calibration, not estimated
+    gyro_bias_variance=lambda state: np.full(3, np.nan),  # a fixed calibration: no variance (api.py)
     bias_axes="",
     colour="tab:blue",
     complementary_pair=ComplementaryPair("(15)", "13", _complementary_pair),
