@@ -157,6 +157,22 @@ def test_start_up_answers_at_once_and_queues_samples_until_the_filter_is_ready(h
     np.testing.assert_array_equal(_quaternions(harness.received["/attitude_est"]), batch.quaternion)
 
 
+def test_a_node_destroyed_while_compiling_stops_cleanly(harness, monkeypatch):
+    """The compile thread finishing after destroy_node must not touch the destroyed node."""
+    import uav_attitude_est.core.api as api
+
+    release = threading.Event()
+    real_warm_up = api.warm_up
+    monkeypatch.setattr(api, "warm_up", lambda mode: (release.wait(30.0), real_warm_up(mode)))
+    failures = []
+    monkeypatch.setattr(threading, "excepthook", failures.append)
+    node = KfEstimator(context=harness.context)
+    node.destroy_node()
+    release.set()
+    node._compile_thread.join(30.0)
+    assert not node._compile_thread.is_alive() and failures == []
+
+
 @pytest.mark.parametrize(
     ("override", "message"),
     [

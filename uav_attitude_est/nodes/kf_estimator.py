@@ -64,7 +64,12 @@ class KfEstimator(Node):
         self._compiled = self.create_guard_condition(self._on_compiled)
         self._compile_error: BaseException | None = None
         self._compile_seconds = 0.0
-        threading.Thread(target=self._compile, args=(self.config.mode,), daemon=True).start()
+        # destroy_node may come while the compile runs (a node stopped at once): the thread must not
+        # then trigger the destroyed guard condition
+        self._lifetime = threading.Lock()
+        self._destroyed = False
+        self._compile_thread = threading.Thread(target=self._compile, args=(self.config.mode,), daemon=True)
+        self._compile_thread.start()
         self.get_logger().info(
             f"started, mode {self.config.mode!r}: {self.config.params[self.config.mode]}; "
             "compiling the filter (or loading it from numba's cache), input queued until it is ready"
@@ -78,7 +83,14 @@ class KfEstimator(Node):
         except BaseException as exc:  # noqa: BLE001 - handed to the executor thread, raised there
             self._compile_error = exc
         self._compile_seconds = time.perf_counter() - start
-        self._compiled.trigger()
+        with self._lifetime:
+            if not self._destroyed:
+                self._compiled.trigger()
+
+    def destroy_node(self) -> None:
+        with self._lifetime:
+            self._destroyed = True
+        super().destroy_node()
 
     def _on_compiled(self) -> None:
         """In the executor: make the handler, process the queued samples in order."""
