@@ -186,6 +186,30 @@ def test_frd_imu_gives_the_same_attitude_in_its_own_convention(mode):
 
 
 @pytest.mark.parametrize("mode", MODES)
+@pytest.mark.parametrize("accel", [(0.0, 0.0, 0.0), (0.0, 0.0, 1e200)])
+def test_a_saturated_gyro_with_an_implausible_accelerometer_recovers_as_a_saturated_gyro_alone(mode, accel):
+    # One sample with the gyro at 1e300 (clipped to 2000 deg/s: the accelerometer low-pass turned
+    # 20 deg wrong over its 10 ms) and no usable accelerometer: the low-pass restarts empty, so the
+    # next reading starts it whole, as after a saturated sample whose accelerometer is sane. Both
+    # skip the correction; they differ only by that sample's reading (batista's model uses the last
+    # plausible one instead): measured < 0.002 deg apart. Before, half the turned low-pass was left
+    # in the mean: 10 deg of it after the next sample, still 0.7-0.9 deg of error 1 s later
+    # (against 0.01-0.13 deg).
+    rec = rotating_body(100, 20.0, GYRO_BIAS)
+    gyro, k = rec.gyro.copy(), 1000
+    gyro[k] = (1e300, 0.0, 0.0)
+    both = rec.accel.copy()
+    both[k] = accel
+    alone = estimate(rec.t, gyro, rec.accel, mode=mode, gyro_bias=GYRO_BIAS)
+    est = estimate(rec.t, gyro, both, mode=mode, gyro_bias=GYRO_BIAS)
+    assert est.status[k] == alone.status[k] == SampleStatus.GYRO_SATURATED
+    error = np.degrees(inclination_error(est.quaternion, rec.reference))
+    error_alone = np.degrees(inclination_error(alone.quaternion, rec.reference))
+    np.testing.assert_allclose(error[k + 1 :], error_alone[k + 1 :], atol=0.01, rtol=0)
+    assert error[k + 100 :].max() < 0.5  # and back to the filter's usual error within 1 s
+
+
+@pytest.mark.parametrize("mode", MODES)
 def test_bad_samples_are_refused_and_change_nothing(mode):
     f = make_filter(mode)
     assert f.update(0.0, [0, 0, 0], [0, 0, GRAVITY]) == SampleStatus.STARTED

@@ -310,8 +310,8 @@ def prepare_inputs(state, scratch, p, t, gyro, accel):
     (STARTED, REINITIALISED) also starts the accelerometer low-pass. A saturated gyro reading is
     clipped to +-gyro_range; an implausible accelerometer reading is replaced by the last plausible
     one (`accel_plausible` False), so nothing from it reaches the model; a saturated sample restarts
-    the low-pass (it was turned with the clipped rate). A refused sample (negative status) changes
-    nothing.
+    the low-pass (it was turned with the clipped rate): from its reading, or from the next plausible
+    one (`lowpass_accel`). A refused sample (negative status) changes nothing.
     """
     if not math.isfinite(t):
         return NOT_FINITE, 0.0
@@ -415,6 +415,11 @@ def lowpass_accel(state, scratch, p, rate, dt):
     """
     time_constant = p.accel_lowpass_time
     if time_constant <= 0.0:
+        return
+    if not scratch.accel_plausible and state.lowpass_elapsed == 0.0:
+        # the mean holds no reading yet (a start, or restarted by a saturated gyro, which turned the
+        # low-pass by the clipped rate): it stays empty, so the next plausible reading starts it
+        # whole, and a_measured stays the stand-in (the last plausible reading, prepare_inputs)
         return
     lowpass = state.a_lowpass
     rotate_gravity(rate, dt, lowpass, lowpass)

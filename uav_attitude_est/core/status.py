@@ -21,7 +21,9 @@ which code, in the order they are checked (kinematics.prepare_inputs):
   is clipped to +-gyro_range and integrated (the least the body turned), and the accelerometer
   correction is skipped: that fast, the accelerometer reads centripetal acceleration as well as
   gravity (r w^2 is 6 g at 5 cm from the axis at 2000 deg/s), and its error would go into the
-  gyro bias estimate. Takes precedence over ACCEL_IMPLAUSIBLE when both hold.
+  gyro bias estimate. The accelerometer low-pass, turned by the clipped rate too, restarts from
+  this sample's reading (from the next plausible one if this one is implausible as well). Takes
+  precedence over ACCEL_IMPLAUSIBLE when both hold.
 - ACCEL_IMPLAUSIBLE: |a| below 0.1 g (an all-zero dropout, free fall) or above `accel_max_g` g:
   not a gravity direction. Predicted with the gyro, correction skipped; the reading is not taken
   into the accelerometer low-pass, and the last plausible reading stands in for it in the model.
