@@ -164,8 +164,8 @@ class CommonParams:
     gyro_bias: tuple[float, float, float] = spec(
         (0.0, 0.0, 0.0),
         "rad/s",
-        "gyro bias (IMU axes): subtracted as it is in 'scalar' mode; the initial bias estimate "
-        "in 'augmented' and 'batista'",
+        "gyro bias (IMU axes): on the axes a mode does not estimate (all in 'scalar', z in 'augmented') "
+        "subtracted as it is and published as the gyro_bias output; on the others the initial bias estimate",
         length=3,
     )
 
