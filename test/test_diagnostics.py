@@ -127,7 +127,7 @@ def test_kf_estimator_before_input_while_compiling_and_a_broken_covariance():
     first = diagnostics.status("", monitor.take(now=1.0), compiling)
     assert first.level == WARN
     assert first.message == "no input yet on /imu/data_raw; filter compiling (40 samples queued)"
-    assert first.values["gyro bias (deg/s)"] == first.values["gyro bias std (deg/s)"] == "-"  # no filter yet
+    assert first.values["gyro bias (deg/s)"] == first.values["gyro bias std (deg/s)"] == "-"  # no sample taken yet
     _feed(monitor, 1.0 + np.arange(100) * 0.01, 1000.0 + np.arange(100) * 0.01)
     broken = diagnostics.status("imu_link", monitor.take(now=2.0), _running_filter(trace=math.nan))
     assert broken.level == ERROR and broken.message == "filter covariance is not finite"

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import re
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -14,6 +15,7 @@ from ros_harness import REFERENCE_TOPIC, Harness, imu_messages, write_test_bag
 from sensor_msgs.msg import Imu
 
 from uav_attitude_est import MODES, estimate
+from uav_attitude_est.core import modes
 from uav_attitude_est.core.rotations import inclination_error, roll_pitch_from_quaternion
 from uav_attitude_est.data.bags import read_imu, read_quaternions
 from uav_attitude_est.nodes.kf_estimator import KfEstimator
@@ -55,7 +57,7 @@ def test_each_mode_publishes_the_core_estimates(harness, bag, mode):
         KfEstimator(context=harness.context, parameter_overrides=[Parameter("mode", value=mode), *RELIABLE_INPUT])
     )
     messages = imu_messages(bag)
-    harness.publish(messages, {"/attitude_est": len(messages), "/roll_pitch": len(messages)})
+    harness.publish(messages, {t: len(messages) for t in ("/attitude_est", "/roll_pitch", "/gyro_bias")})
     assert node.handler.refused == 0
     # The node's numbers are the batch API's, to the last bit (same core step, same stamps).
     imu = read_imu(bag)
@@ -65,6 +67,14 @@ def test_each_mode_publishes_the_core_estimates(harness, bag, mode):
     np.testing.assert_array_equal(roll_pitch[:, 0], batch.roll)
     np.testing.assert_array_equal(roll_pitch[:, 1], batch.pitch)
     assert not roll_pitch[:, 2].any()
+    # gyro_bias finite on every axis: the parameter (0) on the axes the mode does not estimate; its
+    # /diagnostics std says which those are
+    bias = np.array([[m.vector.x, m.vector.y, m.vector.z] for m in harness.received["/gyro_bias"]])
+    np.testing.assert_array_equal(bias, batch.gyro_bias)
+    assert np.isfinite(bias).all()
+    values = node._diagnostics_status(time.monotonic()).values
+    assert values["gyro bias std (deg/s)"].count("fixed (parameter)") == 3 - len(modes.get(mode).bias_axes)
+    assert "nan" not in values["gyro bias (deg/s)"] + values["gyro bias std (deg/s)"]
     # And the estimate is good: noiseless physics, after the first seconds.
     _, q_true = read_quaternions(bag, REFERENCE_TOPIC)
     error = np.degrees(inclination_error(batch.quaternion, q_true))[len(q_true) // 4 :]

@@ -152,7 +152,7 @@ class FilterFigures:
     refused: Mapping[str, int]  # samples refused, by cause
     flagged: Mapping[str, int]  # samples published with the correction skipped or re-initialised, by cause
     restarts: int
-    gyro_bias: Sequence[float] | None  # rad/s, IMU axes, as published (None: no filter yet)
+    gyro_bias: Sequence[float] | None  # rad/s, IMU axes, as published (None: no sample taken yet)
     gyro_bias_std: Sequence[float] | None  # rad/s, read on `bias_axes` only
     bias_axes: str  # the axes the mode estimates (ModeSpec.bias_axes); the others are the parameter
     covariance_trace: float
@@ -163,7 +163,7 @@ FIXED = "fixed (parameter)"  # a gyro bias std on an axis the mode does not esti
 
 def _triple(v: Sequence[float] | None, scale: float = 1.0, axes: str = "xyz") -> str:
     """`[x, y, z]` scaled; an axis not in `axes` is the `gyro_bias` parameter, shown as such; "-"
-    before there is a filter."""
+    before the filter has taken a sample."""
     if v is None:
         return "-"
     return "[" + ", ".join(f"{x * scale:.3g}" if a in axes else FIXED for a, x in zip("xyz", v, strict=True)) + "]"

@@ -115,6 +115,7 @@ class KfEstimator(Node):
 
     def _diagnostics_status(self, now: float) -> Status:
         h = self.handler
+        started = h is not None and h.filter.initialized  # a bias to show (before: NaN, shown as "-")
         kf = FilterFigures(
             mode=self.config.mode,
             ready=h is not None,
@@ -123,8 +124,8 @@ class KfEstimator(Node):
             refused={} if h is None else dict(h.refused_by_cause),
             flagged={} if h is None else dict(h.flagged_by_cause),
             restarts=0 if h is None else h.restarts,
-            gyro_bias=None if h is None else h.filter.gyro_bias.tolist(),
-            gyro_bias_std=None if h is None else np.sqrt(h.filter.gyro_bias_variance).tolist(),
+            gyro_bias=h.filter.gyro_bias.tolist() if started else None,
+            gyro_bias_std=np.sqrt(h.filter.gyro_bias_variance).tolist() if started else None,
             bias_axes="" if h is None else h.filter.spec.bias_axes,
             covariance_trace=math.nan if h is None else h.filter.covariance_trace,
         )
