@@ -100,8 +100,11 @@ class AttitudeFilter:
         the status per sample (`Estimate`). Raises only on wrong shapes, never on data."""
         t, gyro, accel = _inputs(t, gyro, accel)
         n = len(t)
-        roll_pitch, quaternion = np.full((n, 2), np.nan), np.full((n, 4), np.nan)
-        gyro_bias, tilt_covariance = np.full((n, 3), np.nan), np.full((n, 2, 2), np.nan)
+        started_before = self.initialized
+        # run_batch writes every row from the filter's start on; only the rows before it are NaN'd
+        # after (filling every row with NaN first cost 25-35 ns a sample, a tenth of batista's step)
+        roll_pitch, quaternion = np.empty((n, 2)), np.empty((n, 4))
+        gyro_bias, tilt_covariance = np.empty((n, 3)), np.empty((n, 2, 2))
         status = np.empty(n, np.int8)
         self.spec.run_batch(
             self._state,
@@ -116,6 +119,11 @@ class AttitudeFilter:
             tilt_covariance,
             status,
         )
+        if not started_before:  # the rows before the first sample taken (all, if none was) have no estimate
+            taken = status >= 0
+            first = int(np.argmax(taken)) if taken.any() else n
+            for out in (roll_pitch, quaternion, gyro_bias, tilt_covariance):
+                out[:first] = np.nan
         if n > 0 and self.initialized:
             self._read()
         return Estimate(

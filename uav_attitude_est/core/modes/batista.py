@@ -315,7 +315,7 @@ def read_record(state, p, out_roll_pitch, out_quaternion, out_bias, out_cov):
 def run_batch(state, scratch, p, t, gyro, accel, out_roll_pitch, out_quaternion, out_bias, out_cov, out_status):
     """`step` for every sample, its status into `out_status` (int8), and `read` into row k once the
     filter has started (a refused sample's row is the previous estimate; rows before the start are
-    left as the caller filled them)."""
+    left unwritten)."""
     s, w, q = state[0], scratch[0], p[0]
     for k in range(t.shape[0]):
         # the sample as tuples, not row views: a view's reference count costs more than the step's inputs
