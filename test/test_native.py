@@ -75,15 +75,18 @@ def test_ros2_knows_the_package_and_its_executables(env):
 
 
 def test_param_describe_and_a_refused_set(env, kf_estimator):
-    result = ros2(env, "param", "describe", "/kf_estimator", "batista.accel_noise", "mode")
+    # --timeout: the verbs wait 1 s by default for the node to be discovered; a command line whose
+    # daemon has just been started (the first ros2 call in a fresh environment) can take longer
+    wait = ("--timeout", "10")
+    result = ros2(env, "param", "describe", "/kf_estimator", "batista.accel_noise", "mode", *wait)
     assert result.returncode == 0, result.stderr
     out = result.stdout
     assert "Parameter name: batista.accel_noise" in out and "Type: double" in out
     assert "[m^2/s^3]" in out and "Min value: 0.0" in out
     assert "Parameter name: mode" in out and "one of 'scalar', 'augmented', 'batista'" in out
-    result = ros2(env, "param", "get", "/kf_estimator", "mode")
+    result = ros2(env, "param", "get", "/kf_estimator", "mode", *wait)
     assert result.stdout.strip() == "String value is: batista"
-    result = ros2(env, "param", "set", "/kf_estimator", "scalar.measurement_noise", "[0.1, 0.0]")
+    result = ros2(env, "param", "set", "/kf_estimator", "scalar.measurement_noise", "[0.1, 0.0]", *wait)
     assert (result.stdout + result.stderr).strip() == (
         "Setting parameter failed: parameter 'scalar.measurement_noise' = [0.1, 0.0]: "
         "must be a list of 2 floating-point numbers, > 0 [rad^2*s]"
