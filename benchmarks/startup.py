@@ -61,7 +61,7 @@ def measure(source: Path, mode: str, cache: str) -> dict[str, float | str]:
     from sensor_msgs.msg import Imu
 
     env = _environment(cache)
-    os.environ.update({k: env[k] for k in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE")})
+    os.environ.update({k: env[k] for k in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_LOG_DIR")})
     context = rclpy.Context()
     rclpy.init(context=context)
     probe = rclpy.create_node("startup_probe", context=context)
