@@ -20,6 +20,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import Imu
 from std_srvs.srv import Trigger
 
+from uav_attitude_est.core.params import Rule
 from uav_attitude_est.core.stamps import stamp_to_seconds
 from uav_attitude_est.core.stats import ImuWindowStats
 from uav_attitude_est.data.outputs import OutputError
@@ -32,14 +33,15 @@ from uav_attitude_est.nodes.specs import ParamSpec, check_all, filter_specs, rel
 
 NAME = "imu_characterizer"
 WINDOW_REFERENCES = ("first_message", "absolute")
+SECONDS = Rule("s", finite=False)  # an open window: .inf
 SPECS: list[ParamSpec] = [
-    ParamSpec("window_start", 0.0, "start of the statistics window (inclusive)", unit="s"),
-    ParamSpec("window_end", math.inf, "end of the statistics window (inclusive; .inf: no end)", unit="s"),
+    ParamSpec("window_start", 0.0, "start of the statistics window (inclusive)", SECONDS),
+    ParamSpec("window_end", math.inf, "end of the statistics window (inclusive; .inf: no end)", SECONDS),
     ParamSpec(
         "window_reference",
         "first_message",
         "window times are relative to the first message's stamp, or absolute header stamps",
-        choices=WINDOW_REFERENCES,
+        Rule(choices=WINDOW_REFERENCES),
     ),
     ParamSpec("output_file", "imu_characterization.yaml", "params file written by ~/save and at shutdown"),
     *filter_specs(("imu_frame", "gravity")),

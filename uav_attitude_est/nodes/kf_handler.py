@@ -19,7 +19,7 @@ from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import Imu
 
 from uav_attitude_est.core.api import AttitudeFilter, make_filter, warm_up
-from uav_attitude_est.core.params import CommonParams
+from uav_attitude_est.core.params import CommonParams, Rule
 from uav_attitude_est.core.stamps import stamp_to_seconds
 from uav_attitude_est.core.status import SampleStatus
 from uav_attitude_est.data import topics
@@ -56,9 +56,7 @@ NODE_SPECS: list[ParamSpec] = [
         "yaw_variance",
         DEFAULT_YAW_VARIANCE,
         "orientation_covariance[8] (about z) of imu/data: yaw is not observed, its published value is 0",
-        unit="rad^2",
-        minimum=0.0,
-        exclusive_minimum=True,
+        Rule("rad^2", minimum=0.0, exclusive_minimum=True, finite=False),
     ),
     ParamSpec(
         "time_jump_reset",
@@ -66,9 +64,7 @@ NODE_SPECS: list[ParamSpec] = [
         "a stamp this much earlier than the last one (a bag played again, a simulation restarted) restarts "
         "the filter from that sample; smaller steps back are refused and counted (unless over max_gap, "
         "which re-initialises the attitude)",
-        unit="s",
-        minimum=0.0,
-        exclusive_minimum=True,
+        Rule("s", minimum=0.0, exclusive_minimum=True, finite=False),
     ),
     *reliability_specs(),
 ]

@@ -52,13 +52,14 @@ def descriptor(spec: ParamSpec) -> ParameterDescriptor:
         additional_constraints=spec.allowed(),
         read_only=spec.read_only,
     )
-    if spec.kind == "double" and (spec.minimum is not None or spec.maximum is not None):
-        low = spec.minimum if spec.minimum is not None else float("-inf")
-        high = spec.maximum if spec.maximum is not None else float("inf")
+    rule = spec.rule
+    if spec.kind == "double" and (rule.minimum is not None or rule.maximum is not None):
+        low = rule.minimum if rule.minimum is not None else float("-inf")
+        high = rule.maximum if rule.maximum is not None else float("inf")
         d.floating_point_range = [FloatingPointRange(from_value=float(low), to_value=float(high), step=0.0)]
-    if spec.kind == "integer" and spec.minimum is not None:
-        high = int(spec.maximum) if spec.maximum is not None else 2**31 - 1
-        d.integer_range = [IntegerRange(from_value=int(spec.minimum), to_value=high, step=1)]
+    if spec.kind == "integer" and rule.minimum is not None:
+        high = int(rule.maximum) if rule.maximum is not None else 2**31 - 1
+        d.integer_range = [IntegerRange(from_value=int(rule.minimum), to_value=high, step=1)]
     return d
 
 
@@ -93,7 +94,7 @@ def _refusal(spec: ParamSpec, reason: str) -> str:
         except yaml.YAMLError:
             pass
     allowed = spec.allowed() or f"a {spec.kind.replace('_', ' ')}"
-    unit = f" [{spec.unit}]" if spec.unit else ""
+    unit = f" [{spec.rule.unit}]" if spec.rule.unit else ""
     return f"parameter '{spec.name}': {reason}; allowed: {allowed}{unit}"
 
 

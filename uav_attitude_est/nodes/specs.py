@@ -36,12 +36,7 @@ class ParamSpec:
     name: str
     default: Any
     description: str
-    unit: str = ""
-    minimum: float | None = None
-    exclusive_minimum: bool = False
-    maximum: float | None = None
-    choices: tuple[str, ...] | None = None
-    length: int | None = None
+    rule: Rule = Rule(finite=False)  # node parameters may be infinite: a time window may be open (.inf)
     read_only: bool = False
 
     @property
@@ -61,19 +56,14 @@ class ParamSpec:
     def full_description(self) -> str:
         """Description with unit, allowed values and whether it changes at run time."""
         text = self.description
-        if self.unit:
-            text += f" [{self.unit}]"
+        if self.rule.unit:
+            text += f" [{self.rule.unit}]"
         allowed = self.allowed()
         if allowed:
             text += f"; {allowed}"
         if self.read_only:
             text += "; read at start-up only"
         return text
-
-    @property
-    def rule(self) -> Rule:
-        """The core's rule for this parameter (infinite values allowed: a time window may be open)."""
-        return Rule(self.unit, self.minimum, self.exclusive_minimum, self.maximum, self.choices, self.length, False)
 
     def allowed(self) -> str:
         """The constraint in words, e.g. "> 0", "one of 'a', 'b'", "a list of 3 floating-point numbers"."""
@@ -102,26 +92,15 @@ class ParamSpec:
             return value
         elif not isinstance(value, str):
             raise ParameterError(self.name, value, "must be a string")
-        elif self.choices is None:
+        elif self.rule.choices is None:
             return value  # any string
         checked = self.rule.check(self.name, value)
         return [float(v) for v in checked] if kind == "double_array" else checked
 
 
 def _field_spec(name: str, f: dataclasses.Field) -> ParamSpec:
-    rule = rule_of(f)
-    default = f.default
-    return ParamSpec(
-        name=name,
-        default=list(default) if isinstance(default, tuple) else default,
-        description=f.metadata["description"],
-        unit=rule.unit,
-        minimum=rule.minimum,
-        exclusive_minimum=rule.exclusive_minimum,
-        maximum=rule.maximum,
-        choices=rule.choices,
-        length=rule.length,
-    )
+    default = list(f.default) if isinstance(f.default, tuple) else f.default
+    return ParamSpec(name, default, f.metadata["description"], rule_of(f))
 
 
 def filter_specs(fields: Iterable[str] | None = None) -> list[ParamSpec]:
@@ -159,7 +138,7 @@ def common_params(values: Mapping[str, Any]) -> CommonParams:
 
 def mode_spec(default: str = "batista") -> ParamSpec:
     """The `mode` parameter: which filter runs."""
-    return ParamSpec("mode", default, "filter: " + ", ".join(modes.names()), choices=modes.names())
+    return ParamSpec("mode", default, "filter: " + ", ".join(modes.names()), Rule(choices=modes.names()))
 
 
 def frame_id_spec(topic: str) -> ParamSpec:
@@ -179,15 +158,14 @@ def reliability_specs() -> list[ParamSpec]:
             "reliability",
             "best_effort",
             f"QoS reliability of the {IMU_INPUT} subscription (sensor-data QoS by default)",
-            choices=("best_effort", "reliable"),
+            Rule(choices=("best_effort", "reliable")),
             read_only=True,
         ),
         ParamSpec(
             "qos_depth",
             5,
             f"QoS history depth of the {IMU_INPUT} subscription",
-            minimum=1,
-            maximum=100000,
+            Rule(minimum=1, maximum=100000),
             read_only=True,
         ),
     ]

@@ -40,7 +40,7 @@ def parameter_table(specs: list[ParamSpec]) -> str:
         allowed = s.allowed().replace("|", "\\|") or "any"
         run_time = "no (start-up)" if s.read_only else "yes"
         rows.append(
-            f"| `{s.name}` | {s.kind} | {_default(s)} | {s.unit or '-'} | {allowed} | {run_time} | {description} |"
+            f"| `{s.name}` | {s.kind} | {_default(s)} | {s.rule.unit or '-'} | {allowed} | {run_time} | {description} |"
         )
     return "\n".join(rows) + "\n"
 
