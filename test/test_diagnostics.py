@@ -122,15 +122,32 @@ def test_kf_estimator_warns_of_samples_published_with_the_correction_skipped():
 @pytest.mark.core
 def test_kf_estimator_before_input_while_compiling_and_a_broken_covariance():
     diagnostics = KfEstimatorDiagnostics("kf_estimator", "/imu/data_raw")
-    compiling = FilterFigures("batista", False, 40, 0, {}, {}, 0, None, None, "", math.nan)
+    compiling = FilterFigures("batista", False, 40, 0, {}, {}, 0, None, None, "", None)
     monitor = InputMonitor(now=0.0)
     first = diagnostics.status("", monitor.take(now=1.0), compiling)
     assert first.level == WARN
     assert first.message == "no input yet on /imu/data_raw; filter compiling (40 samples queued)"
     assert first.values["gyro bias (deg/s)"] == first.values["gyro bias std (deg/s)"] == "-"  # no sample taken yet
+    assert first.values["covariance trace"] == "-"
     _feed(monitor, 1.0 + np.arange(100) * 0.01, 1000.0 + np.arange(100) * 0.01)
     broken = diagnostics.status("imu_link", monitor.take(now=2.0), _running_filter(trace=math.nan))
     assert broken.level == ERROR and broken.message == "filter covariance is not finite"
+
+
+@pytest.mark.core
+def test_kf_estimator_input_refused_before_a_start_is_a_warning_not_a_broken_filter():
+    # ready, receiving, but every sample refused (e.g. accelerometer all zero: no start): the filter has
+    # no covariance yet, which is not a broken one
+    diagnostics = KfEstimatorDiagnostics("kf_estimator", "/imu/data_raw")
+    monitor = InputMonitor(now=0.0)
+    _feed(monitor, np.arange(100) * 0.01, 1000.0 + np.arange(100) * 0.01)
+    no_start = dataclasses.replace(
+        _running_filter({SampleStatus.NO_START.cause: 100}), gyro_bias=None, gyro_bias_std=None, covariance_trace=None
+    )
+    status = diagnostics.status("imu_link", monitor.take(now=1.0), no_start)
+    assert status.level == WARN
+    assert status.message == f"100 samples refused in the last period (100 {SampleStatus.NO_START.cause})"
+    assert status.values["covariance trace"] == "-"
 
 
 @pytest.mark.core

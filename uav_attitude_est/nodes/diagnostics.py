@@ -155,7 +155,7 @@ class FilterFigures:
     gyro_bias: Sequence[float] | None  # rad/s, IMU axes, as published (None: no sample taken yet)
     gyro_bias_std: Sequence[float] | None  # rad/s, read on `bias_axes` only
     bias_axes: str  # the axes the mode estimates (ModeSpec.bias_axes); the others are the parameter
-    covariance_trace: float
+    covariance_trace: float | None  # trace of P, mixed units (None: no sample taken yet)
 
 
 FIXED = "fixed (parameter)"  # a gyro bias std on an axis the mode does not estimate
@@ -190,7 +190,7 @@ class KfEstimatorDiagnostics:
                 problems.append((WARN, f"{sum(new.values())} samples {what} in the last period ({causes})"))
         if kf.restarts > self._restarts:
             problems.append((WARN, f"filter restarted {kf.restarts - self._restarts} time(s) (stamps went back)"))
-        if kf.ready and inputs.received and not math.isfinite(kf.covariance_trace):
+        if kf.covariance_trace is not None and not math.isfinite(kf.covariance_trace):
             problems.append((ERROR, "filter covariance is not finite"))
         self._refused, self._flagged, self._restarts = dict(kf.refused), dict(kf.flagged), kf.restarts
         values = {
@@ -204,7 +204,7 @@ class KfEstimatorDiagnostics:
             "samples dropped at start-up": str(kf.dropped_at_start),
             "gyro bias (deg/s)": _triple(kf.gyro_bias, 180.0 / math.pi),
             "gyro bias std (deg/s)": _triple(kf.gyro_bias_std, 180.0 / math.pi, kf.bias_axes),
-            "covariance trace": f"{kf.covariance_trace:.4g}",
+            "covariance trace": "-" if kf.covariance_trace is None else f"{kf.covariance_trace:.4g}",
         }
         return _status(self.name, hardware_id, problems, f"running, {inputs.rate:.0f} Hz", values)
 

@@ -15,7 +15,6 @@ the filter is ready ("filter ready" is logged).
 
 from __future__ import annotations
 
-import math
 import sys
 import threading
 import time
@@ -115,7 +114,7 @@ class KfEstimator(Node):
 
     def _diagnostics_status(self, now: float) -> Status:
         h = self.handler
-        started = h is not None and h.filter.initialized  # a bias to show (before: NaN, shown as "-")
+        started = h is not None and h.filter.initialized  # a bias and covariance to show (before: "-")
         kf = FilterFigures(
             mode=self.config.mode,
             ready=h is not None,
@@ -127,7 +126,7 @@ class KfEstimator(Node):
             gyro_bias=h.filter.gyro_bias.tolist() if started else None,
             gyro_bias_std=np.sqrt(h.filter.gyro_bias_variance).tolist() if started else None,
             bias_axes="" if h is None else h.filter.spec.bias_axes,
-            covariance_trace=math.nan if h is None else h.filter.covariance_trace,
+            covariance_trace=h.filter.covariance_trace if started else None,
         )
         hardware_id = "" if self._last_input is None else cdr.frame_id(self._last_input)
         return self._diagnostics.status(hardware_id, self.input.take(now), kf)
