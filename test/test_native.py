@@ -95,7 +95,11 @@ def test_param_describe_and_a_refused_set(env, kf_estimator):
 
 def test_topic_hz_and_echo_once_equal_the_replay_of_the_same_input(env, kf_estimator, bag, tmp_path):
     hz = Process([ROS2, "topic", "hz", "/attitude_est"], env=env, new_session=True)
-    echo = Process([ROS2, "topic", "echo", "--once", "/attitude_est"], env=env, new_session=True)
+    # the type given: without it, echo looks the topic up in the graph once, without waiting, and exits
+    # with "Could not determine the type for the passed topic" when its own discovery (no ros2 daemon
+    # running, as on a fresh machine) has not seen kf_estimator yet (ros2topic/verb/echo.py, jazzy)
+    echo_type = "geometry_msgs/msg/QuaternionStamped"
+    echo = Process([ROS2, "topic", "echo", "--once", "/attitude_est", echo_type], env=env, new_session=True)
     try:
         time.sleep(3.0)  # the command line's own start (its subscription must exist when play starts)
         _play(env, bag)  # 5 s at 100 Hz
