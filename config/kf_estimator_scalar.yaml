@@ -14,6 +14,7 @@ kf_estimator:
     gyro_bias: [0.0, 0.0, 0.0]
     gyro_interval: ending
     accel_lowpass_time: 1.0
+    accel_lowpass_order: 1
     accel_max_g: 8.0
     gyro_range: 34.90658503988659
     max_gap: 1.0

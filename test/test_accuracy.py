@@ -67,6 +67,38 @@ def test_batista_learns_a_5_deg_s_gyro_bias_in_hover_with_bursts_within_15_s(bia
         np.testing.assert_allclose(np.degrees(est.gyro_bias[after_15_s, :2].mean(axis=0)), bias_deg[:2], atol=0.5)
 
 
+def yawing_tilted_body_translating(rate: float, frequency: float = 1.0, amplitude: float = 1.0, duration: float = 30.0):
+    """Noise-free IMU (FLU) tilted by a fixed roll 0.15 and pitch 0.1 rad, yawing at 1 rad/s, pushed
+    along the world's x axis by `amplitude` sin(2 pi `frequency` t) m/s^2. Returns t, gyro (the mean
+    rate over the interval ending at each stamp), accel, true IMU-to-world quaternions."""
+    t = np.arange(int(duration * rate)) / rate
+    attitude = Rotation.from_euler("ZYX", np.stack([t, np.full_like(t, 0.1), np.full_like(t, 0.15)], axis=-1))
+    mean_rate = (attitude[:-1].inv() * attitude[1:]).as_rotvec() * rate
+    push = amplitude * np.sin(2 * np.pi * frequency * t)
+    accel = attitude.inv().apply(np.stack([push, np.zeros_like(t), np.full_like(t, GRAVITY)], axis=-1))
+    return t, np.vstack([mean_rate[:1], mean_rate]), accel, attitude.as_quat()
+
+
+@pytest.mark.parametrize("rate", [100.0, 1000.0])
+@pytest.mark.parametrize("order", [1, 2])
+def test_the_accelerometer_lowpass_attenuates_a_translation_as_its_transfer_function_while_turning(order, rate):
+    # The low-pass runs in an inertial frame (kinematics.lowpass_accel): on a body yawing at 1 rad/s
+    # the world-fixed 1 Hz push is attenuated by |H(i w)| of the continuous filter, whatever the
+    # rate: first order 1/|1 + i w T|, second-order Butterworth 1/sqrt(1 + (w / w_c)^4) with
+    # w_c = sqrt(2) / T (mean delay T): 0.157 and 0.050 at T = 1 s. The estimate is read through the
+    # scalar filter trusting its inclinometer (R tiny, Q large), so its inclination error is the
+    # low-pass's: amplitude |H| A / g, RMS that / sqrt(2). Measured: within 0.02 % of the prediction
+    # at both rates (the small-angle tilt and the held reading cost about 1e-4); 1 % allowed.
+    t, gyro, accel, truth = yawing_tilted_body_translating(rate)
+    values = {"accel_lowpass_order": order, "accel_lowpass_time": 1.0, "accel_disturbance_scale": 0.0}
+    trusting = {"angle_process_noise": (1e2, 1e2), "measurement_noise": (1e-12, 1e-12)}
+    est = estimate(t, gyro, accel, mode="scalar", **values, **trusting)
+    w = 2 * np.pi * 1.0
+    gain = 1.0 / math.hypot(1.0, w) if order == 1 else 1.0 / math.sqrt(1.0 + (w / math.sqrt(2.0)) ** 4)
+    predicted = np.degrees(gain * 1.0 / GRAVITY / math.sqrt(2.0))
+    assert _rms_deg(inclination_error(est.quaternion, truth), t >= 10.0) == pytest.approx(predicted, rel=0.01)
+
+
 @pytest.mark.parametrize("mode", MODES)
 def test_estimates_are_causal_changing_the_future_leaves_the_past_unchanged(mode):
     t, gyro, accel, _ = hover_with_bursts(np.radians([2.0, -3.0, 1.0]), seed=4, duration=20.0)

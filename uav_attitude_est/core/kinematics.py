@@ -233,6 +233,7 @@ INPUT_STATE_FIELDS = [
     ("w_prev", np.float64, 3),  # rad/s, its gyro rate (FLU)
     ("a_prev", np.float64, 3),  # m/s^2, its calibrated accelerometer reading (FLU)
     ("a_lowpass", np.float64, 3),  # m/s^2, accelerometer low-passed in an inertial frame, body axes (FLU)
+    ("a_lowpass_rate", np.float64, 3),  # m/s^3, a second-order low-pass's derivative (inertial frame), body axes (FLU)
     ("lowpass_elapsed", np.float64),  # s since the first sample, for the low-pass's start (mean)
     ("disturbance", np.float64),  # m^2/s^4: mean square of the accelerometer's innovation (disturbance_factor)
 ]
@@ -252,6 +253,7 @@ COMMON_PARAMS_FIELDS = [
     ("gyro_bias", np.float64, 3),  # rad/s, FLU axes (turned once here, not in every step)
     ("gyro_ending", np.bool_),  # gyro_interval == 'ending'
     ("accel_lowpass_time", np.float64),  # s, 0: the accelerometer as it is
+    ("accel_lowpass_order", np.int64),  # 1: first order; 2: second-order Butterworth (lowpass_accel)
     ("accel_min_sq", np.float64),  # (m/s^2)^2: |a|^2 below it is implausible (ACCEL_MIN_G * gravity)^2
     ("accel_max_sq", np.float64),  # (m/s^2)^2: |a|^2 above it is implausible (accel_max_g * gravity)^2
     ("gyro_range", np.float64),  # rad/s: |w| at or above it on an axis is saturated
@@ -275,6 +277,7 @@ def pack_common(params, packed: np.ndarray) -> None:
     packed["gyro_bias"] = sign * np.asarray(params.gyro_bias, dtype=float)
     packed["gyro_ending"] = params.gyro_interval == "ending"
     packed["accel_lowpass_time"] = params.accel_lowpass_time
+    packed["accel_lowpass_order"] = params.accel_lowpass_order
     packed["accel_min_sq"] = (ACCEL_MIN_G * params.gravity) ** 2
     packed["accel_max_sq"] = (params.accel_max_g * params.gravity) ** 2
     packed["gyro_range"] = params.gyro_range
@@ -351,6 +354,7 @@ def prepare_inputs(state, scratch, p, t, gyro, accel):
         scratch.a_measured[i] = a_now[i]
         if start:
             state.a_lowpass[i] = a_now[i]
+            state.a_lowpass_rate[i] = 0.0
         else:
             w_mean[i] = w_now if p.gyro_ending else 0.5 * (w_prev[i] + w_now)
             a_mean[i] = 0.5 * (a_prev[i] + a_now[i])
@@ -398,18 +402,51 @@ def disturbance_factor(state, p, dt, accel, direction, magnitude):
 
 
 @njit
+def rotate_gravity_pair(rate, dt, v, w):
+    """`rotate_gravity` of two world-fixed vectors in place, by the same rotation (computed once)."""
+    ux, uy, uz = -rate[0] * dt, -rate[1] * dt, -rate[2] * dt
+    angle = math.sqrt(ux * ux + uy * uy + uz * uz)
+    if angle < _SMALL_ANGLE:
+        a2 = angle * angle
+        s, c = _sinc_series(a2), _cosc_series(a2)
+    else:
+        s, c = math.sin(angle) / angle, (1.0 - math.cos(angle)) / (angle * angle)
+    for x in (v, w):
+        cx, cy, cz = uy * x[2] - uz * x[1], uz * x[0] - ux * x[2], ux * x[1] - uy * x[0]
+        ccx, ccy, ccz = uy * cz - uz * cy, uz * cx - ux * cz, ux * cy - uy * cx
+        x[0], x[1], x[2] = x[0] + s * cx + c * ccx, x[1] + s * cy + c * ccy, x[2] + s * cz + c * ccz
+
+
+# The second-order low-pass's damping ratio: Butterworth's (maximally flat), as VQF's (sec. 3.2 of
+# Laidig & Seel 2023). Measured against a critically damped cascade of the same delay (damping 1), with
+# offline VQF's bias given and the low-pass trusted fully, T = 3 s: BROAD's slow translation 0.30
+# against 0.46 deg (the sharper cut-off), the other trials within 0.04.
+_LOWPASS_DAMPING = 1.0 / math.sqrt(2.0)
+
+
+@njit
 def lowpass_accel(state, scratch, p, rate, dt):
     """Low-pass of the accelerometer in an inertial frame, into `scratch.a_measured` (body axes).
 
     Linear accelerations are what corrupts the accelerometer's gravity direction; in an inertial
     frame they average out (they are the derivative of a bounded velocity) while gravity stays
     fixed. So the reading is filtered there, not in body axes, where turning would smear gravity
-    too: the filtered vector, kept in body axes, is first turned with the body by the filter's own
-    bias-corrected `rate` over the interval (exactly as gravity, `rotate_gravity`), then moved
-    towards a_k by the first-order low-pass `1 - exp(-dt / T)` (rate independent), T =
-    `accel_lowpass_time`. For the first T seconds the weight is at least dt / (time since the
-    first sample): the running mean of the samples so far, so the start is not the first sample's
-    noise and linear acceleration alone (the initialisation from the first samples). The
+    too: the filter's state, kept in body axes, is first turned with the body by the filter's own
+    bias-corrected `rate` over the interval (exactly as gravity, `rotate_gravity`), then moved by
+    the reading a_k, held over the interval (the exact discretization of the continuous filter:
+    rate independent). T = `accel_lowpass_time` is the low-pass's mean delay (the centroid of its
+    impulse response, its group delay at 0 Hz), whatever `accel_lowpass_order`:
+    - 1: first order, y' = (a - y) / T: y <- y + (1 - exp(-dt / T)) (a_k - y).
+    - 2: second-order Butterworth, y'' = w^2 (a - y) - 2 zeta w y', zeta = 1/sqrt(2), w = 2 zeta / T
+      (so the delay 2 zeta / w is T; VQF's `tauAcc` filter, Laidig & Seel, Information Fusion 91,
+      2023, sec. 3.2). State (y, y'), both vectors of the inertial frame (both turned); with
+      e = y - a_k, (e, y') <- exp(A dt) (e, y'), A = [[0, 1], [-w^2, -2 zeta w]], in closed form
+      (`_butterworth_transition`). It falls off at 40 dB/decade against 20: a linear
+      acceleration of a few seconds' period (a slow translation) is attenuated several times more
+      for the same delay.
+    For the first T seconds y is the running mean of the samples so far (y' = 0): the start is not
+    the first sample's noise and linear acceleration alone (the initialisation from the first
+    samples). An implausible reading (status.py) is not a measurement: y is only turned. The
     correction then reads `a_measured`; a gyro error over about T (a bias error b gives a lag of
     b T) is the price, which the bias-estimating modes remove. T = 0: a_measured is a_k.
     """
@@ -421,12 +458,36 @@ def lowpass_accel(state, scratch, p, rate, dt):
         # low-pass by the clipped rate): it stays empty, so the next plausible reading starts it
         # whole, and a_measured stays the stand-in (the last plausible reading, prepare_inputs)
         return
-    lowpass = state.a_lowpass
-    rotate_gravity(rate, dt, lowpass, lowpass)
+    lowpass, derivative, a_now = state.a_lowpass, state.a_lowpass_rate, scratch.a_now
+    second_order = p.accel_lowpass_order == 2
+    if second_order:
+        rotate_gravity_pair(rate, dt, lowpass, derivative)
+    else:
+        rotate_gravity(rate, dt, lowpass, lowpass)
     state.lowpass_elapsed += dt
-    weight = max(dt / state.lowpass_elapsed, 1.0 - math.exp(-dt / time_constant))
-    if not scratch.accel_plausible:
-        weight = 0.0  # not a measurement (status.py): the low-pass would remember it for many T
+    if scratch.accel_plausible:
+        if second_order and state.lowpass_elapsed >= time_constant:
+            f00, f01, f10, f11 = _butterworth_transition(time_constant, dt)
+            for i in range(3):
+                error, slope = lowpass[i] - a_now[i], derivative[i]
+                lowpass[i] = a_now[i] + f00 * error + f01 * slope
+                derivative[i] = f10 * error + f11 * slope
+        else:
+            weight = dt / state.lowpass_elapsed
+            if not second_order:
+                weight = max(weight, 1.0 - math.exp(-dt / time_constant))
+            for i in range(3):
+                lowpass[i] += weight * (a_now[i] - lowpass[i])
     for i in range(3):
-        lowpass[i] += weight * (scratch.a_now[i] - lowpass[i])
         scratch.a_measured[i] = lowpass[i]
+
+
+@njit
+def _butterworth_transition(time_constant, dt):
+    """exp(A dt) of the second-order Butterworth low-pass of mean delay `time_constant` (lowpass_accel):
+    A = [[0, 1], [-w^2, -2 zeta w]] has the poles -s +- i wd, s = zeta w, wd = w sqrt(1 - zeta^2), and
+    exp(A dt) = exp(-s dt) [[cos + s sin / wd, sin / wd], [-w^2 sin / wd, cos - s sin / wd]] (of wd dt)."""
+    w = 2.0 * _LOWPASS_DAMPING / time_constant
+    s, wd = _LOWPASS_DAMPING * w, w * math.sqrt(1.0 - _LOWPASS_DAMPING * _LOWPASS_DAMPING)
+    decay, cosine, sine = math.exp(-s * dt), math.cos(wd * dt), math.sin(wd * dt) / wd
+    return decay * (cosine + s * sine), decay * sine, -decay * w * w * sine, decay * (cosine - s * sine)

@@ -180,10 +180,19 @@ class CommonParams:
     accel_lowpass_time: float = spec(
         1.0,
         "s",
-        "time constant of the accelerometer's low-pass in an inertial frame (linear accelerations "
-        "average out there, gravity does not); the correction uses the filtered reading, and its "
-        "first seconds are the mean of the samples so far. 0: the raw reading (the seed's filters)",
+        "mean delay of the accelerometer's low-pass in an inertial frame (linear accelerations average "
+        "out there, gravity does not; the time constant at accel_lowpass_order 1); the correction uses "
+        "the filtered reading, and its first seconds are the mean of the samples so far. 0: the raw "
+        "reading (the seed's filters)",
         minimum=0.0,
+    )
+    accel_lowpass_order: int = spec(
+        1,
+        "",
+        "order of the accelerometer's low-pass: 1, first order; 2, second-order Butterworth (as VQF's), "
+        "falling off twice as fast above its cut-off (slow translations). accel_lowpass_time is its mean "
+        "delay either way",
+        choices=(1, 2),
     )
 
     accel_max_g: float = spec(
