@@ -10,6 +10,7 @@ ones tuned, the others at their start values) and the bags' IMU frame.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 import textwrap
@@ -105,11 +106,12 @@ def start_values(args: argparse.Namespace) -> tuple[str, dict[str, Any], dict[st
     return mode, start, from_file
 
 
-def _ros_value(value: Any) -> Any:
-    """A value as the node's parameters take it: lists of floats, floats for numbers (not 1 for 1.0)."""
+def _ros_value(value: Any, integer: bool = False) -> Any:
+    """A value as the node's parameters take it: lists of floats, floats for numbers (not 1 for 1.0),
+    except an `integer` parameter's (one whose default is an int, e.g. accel_lowpass_order)."""
     if isinstance(value, tuple):
         return [float(v) for v in value]
-    if isinstance(value, int) and not isinstance(value, bool):
+    if isinstance(value, int) and not isinstance(value, bool) and not integer:
         return float(value)
     return value
 
@@ -119,8 +121,9 @@ def params_file_values(mode: str, tuned: dict[str, Any], from_file: dict[str, An
     checked with the node's own parameter checks (so that the node accepts the file)."""
     record = modes.make_params(mode, **tuned)
     values = dict(from_file) | {"mode": mode}
-    for name, value in vars(record).items():
-        values[ros_parameter_name(mode, name)] = _ros_value(value)
+    for f in dataclasses.fields(record):
+        integer = isinstance(f.default, int) and not isinstance(f.default, bool)
+        values[ros_parameter_name(mode, f.name)] = _ros_value(getattr(record, f.name), integer)
     filter_params(check_all(filter_specs(), values))  # raises ValueError naming the parameter, as the node
     return values
 
