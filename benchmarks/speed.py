@@ -5,7 +5,8 @@ Run by hand: `python benchmarks/speed.py [--samples N] [--repeats R]`. Synthetic
 a warm-up (numba compiles, or loads its cache, on the first call), timed as this process's CPU
 time (`time.process_time`: on a machine shared with other jobs, wall time counts their turns too).
 Prints microseconds per sample, the ratio to VQF's `updateBatch` measured in the same run (time /
-VQF's time: below 1 is faster than VQF) and its inverse, the speed-up over VQF.
+VQF's time: below 1 is faster than VQF) and its inverse, the speed-up over VQF; then the offline
+smoother (`estimate(..., smooth=True)`) against VQF's offline (forward-backward) `offlineVQF`.
 """
 
 from __future__ import annotations
@@ -17,6 +18,8 @@ from collections.abc import Callable
 import numpy as np
 
 from uav_attitude_est import MODES, estimate, make_filter
+
+OFFLINE_VQF = "offline VQF offlineVQF (C++)"
 
 
 def best_times(runs: dict[str, Callable[[], object]], repeats: int) -> dict[str, float]:
@@ -49,10 +52,12 @@ def main() -> None:
     runs: dict[str, Callable[[], object]] = {}
     counts: dict[str, int] = {}
     try:
-        from vqf import VQF
+        from vqf import VQF, offlineVQF
 
         runs["VQF updateBatch (C++)"] = lambda: VQF(1 / 200.0).updateBatch(gyro, accel)
         counts["VQF updateBatch (C++)"] = n
+        runs[OFFLINE_VQF] = lambda: offlineVQF(gyro, accel, None, 1 / 200.0)
+        counts[OFFLINE_VQF] = n
     except ImportError:
         print("(vqf not installed: no reference ratio)")
     for mode in MODES:
@@ -66,12 +71,17 @@ def main() -> None:
 
         runs[f"{mode} update() per sample"] = per_sample
         counts[f"{mode} update() per sample"] = per_sample_n
+        runs[f"{mode} smooth=True"] = lambda m=mode: estimate(t, gyro, accel, mode=m, smooth=True)
+        counts[f"{mode} smooth=True"] = n
     timings = {name: seconds / counts[name] for name, seconds in best_times(runs, args.repeats).items()}
     reference = timings.get("VQF updateBatch (C++)")
     print(f"{'path':36s}{'us/sample':>12s}{'x VQF batch':>14s}{'speed-up':>10s}")
     for name, seconds in timings.items():
         ratio = f"{seconds / reference:14.2f}{reference / seconds:10.2f}" if reference else ""
         print(f"{name:36s}{1e6 * seconds:12.3f}{ratio}")
+    if OFFLINE_VQF in timings:
+        ratios = ", ".join(f"{m} {timings[f'{m} smooth=True'] / timings[OFFLINE_VQF]:.2f}" for m in MODES)
+        print(f"smooth=True / offline VQF's time: {ratios}")
     print(f"command: python benchmarks/speed.py --samples {n} --repeats {args.repeats}")
 
 

@@ -126,3 +126,16 @@ def test_where_the_backward_filter_cannot_start_the_forward_estimate_stands():
     causal = estimate(t, gyro, accel)
     np.testing.assert_array_equal(smoothed.quaternion[-1], causal.quaternion[-1])
     assert np.degrees(np.abs(smoothed.roll[-2:] - causal.roll[-2:])).max() < 1.0
+
+
+@pytest.mark.parametrize("mode", ["scalar", "augmented"])
+def test_a_bias_the_mode_does_not_estimate_is_the_parameter_in_the_smoothed_rows_too(mode):
+    # scalar estimates no gyro bias, augmented no z bias: that output is the `gyro_bias` parameter,
+    # as in the causal rows, although the backward filter runs with the parameter negated
+    t, gyro, accel, _ = hover_with_bursts(np.radians([2.0, -3.0, 1.0]), seed=3, duration=5.0)
+    bias = (0.01, -0.02, 0.03)
+    smoothed = estimate(t, gyro, accel, mode=mode, smooth=True, gyro_bias=bias).gyro_bias
+    causal = estimate(t, gyro, accel, mode=mode, gyro_bias=bias).gyro_bias
+    axes = slice(0, 3) if mode == "scalar" else slice(2, 3)
+    np.testing.assert_array_equal(smoothed[:, axes], causal[:, axes])
+    np.testing.assert_array_equal(smoothed[:, axes], np.broadcast_to(bias, (len(t), 3))[:, axes])

@@ -42,104 +42,247 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
 
-from uav_attitude_est.core.jit import njit
+from uav_attitude_est.core import kinematics as km
+from uav_attitude_est.core.jit import inline, njit
 from uav_attitude_est.core.modes import augmented, batista, get, scalar
 from uav_attitude_est.core.params import CommonParams
 
 
-# One record loop and one read loop per mode, each calling that mode's compiled step / read by name:
-# numba does not cache a loop that takes the step as an argument (kinematics.py says the same of
-# run_batch), and recompiling it in every process would cost seconds.
+# Each mode's estimate as independent blocks for the fusion: x (rows, B, n), P (rows, B, n, n)
+# (scalar: roll and pitch, B = 2, n = 1; augmented: angle and bias per axis, B = 2, n = 2; batista:
+# gravity and the three biases, B = 1, n = 6). `_save_*` copies a state record's blocks into row k of
+# those arrays, `_load_*` row k into a record's fields that `read` uses (nothing else of it).
+@inline
+def _save_scalar(s, x, cov, k):
+    x[k, 0, 0], x[k, 1, 0] = s.roll_pitch[0], s.roll_pitch[1]
+    cov[k, 0, 0, 0], cov[k, 1, 0, 0] = s.cov[0, 0], s.cov[1, 1]
+
+
+@inline
+def _load_scalar(x, cov, k, s):
+    s.roll_pitch[0], s.roll_pitch[1] = x[k, 0, 0], x[k, 1, 0]
+    s.cov[0, 0], s.cov[1, 1] = cov[k, 0, 0, 0], cov[k, 1, 0, 0]
+
+
+@inline
+def _save_augmented(s, x, cov, k):
+    for axis in range(2):
+        x[k, axis, 0], x[k, axis, 1] = s.roll_pitch[axis], s.bias[axis]
+        for i in range(2):
+            for j in range(2):
+                cov[k, axis, i, j] = s.cov[axis, i, j]
+
+
+@inline
+def _load_augmented(x, cov, k, s):
+    for axis in range(2):
+        s.roll_pitch[axis], s.bias[axis] = x[k, axis, 0], x[k, axis, 1]
+        for i in range(2):
+            for j in range(2):
+                s.cov[axis, i, j] = cov[k, axis, i, j]
+
+
+@inline
+def _save_batista(s, x, cov, k):
+    for i in range(3):
+        x[k, 0, i], x[k, 0, 3 + i] = s.gravity[i], s.bias[i]
+    for i in range(6):
+        for j in range(6):
+            cov[k, 0, i, j] = s.cov[i, j]
+
+
+@inline
+def _load_batista(x, cov, k, s):
+    for i in range(3):
+        s.gravity[i], s.bias[i] = x[k, 0, i], x[k, 0, 3 + i]
+    for i in range(6):
+        for j in range(6):
+            s.cov[i, j] = cov[k, 0, i, j]
+
+
+@inline
+def _fuse(x_f, p_f, k, x_b, p_b, sign, roll, n, read_cov, x, cov, factor, work, vector):
+    """The two-filter fusion of row k of the forward blocks with row 0 of the backward ones (whose
+    components are multiplied by `sign` first: time reversal) into row 0 of x, cov:
+
+        S = P_f + P_b = L L^T (Cholesky),  x = x_f + P_f S^-1 (x_b - x_f),
+        P = P_f - P_f S^-1 P_f = P_f - Y^T Y,  Y = L^-1 P_f,
+
+    of P only the leading `read_cov` rows and columns (what the mode's `read` uses; exactly symmetric).
+    The diagonal of `factor` holds 1 / L_jj: one division per row, products in the substitutions.
+    `factor`, `work`: (n, n) scratch, `vector`: (n,). `n` and `read_cov` are constants in every
+    caller: inlined, the compiler specialises the loops for them (batista's fusion 0.18 us, 0.5 with
+    n read from `sign`; a scratch benchmark)."""
+    for block in range(x_f.shape[1]):
+        pf, pb = p_f[k, block], p_b[0, block]
+        for j in range(n):  # Cholesky factor of S, lower triangle
+            value = pf[j, j] + pb[j, j]
+            for m in range(j):
+                value -= factor[j, m] * factor[j, m]
+            factor[j, j] = 1.0 / math.sqrt(value)
+            for i in range(j + 1, n):
+                value = pf[i, j] + sign[i] * sign[j] * pb[i, j]
+                for m in range(j):
+                    value -= factor[i, m] * factor[j, m]
+                factor[i, j] = value * factor[j, j]
+        for i in range(n):  # L u = x_b - x_f (the roll difference wrapped)
+            value = sign[i] * x_b[0, block, i] - x_f[k, block, i]
+            if roll and block == 0 and i == 0:
+                value = km.wrap_angle(value)
+            for m in range(i):
+                value -= factor[i, m] * vector[m]
+            vector[i] = value * factor[i, i]
+        for i in range(n - 1, -1, -1):  # L^T z = u, in place: z = S^-1 (x_b - x_f)
+            value = vector[i]
+            for m in range(i + 1, n):
+                value -= factor[m, i] * vector[m]
+            vector[i] = value * factor[i, i]
+        for i in range(n):
+            value = x_f[k, block, i]
+            for j in range(n):
+                value += pf[i, j] * vector[j]
+            x[0, block, i] = value
+        if roll and block == 0:
+            x[0, 0, 0] = km.wrap_angle(x[0, 0, 0])
+        for c in range(read_cov):  # Y = L^-1 P_f, its leading columns
+            for i in range(n):
+                value = pf[i, c]
+                for m in range(i):
+                    value -= factor[i, m] * work[m, c]
+                work[i, c] = value * factor[i, i]
+        for i in range(read_cov):
+            for j in range(i, read_cov):
+                value = pf[i, j]
+                for m in range(n):
+                    value -= work[m, i] * work[m, j]
+                cov[0, block, i, j] = value
+                cov[0, block, j, i] = value
+
+
+# One forward and one backward loop per mode, each calling that mode's compiled functions by name:
+# numba does not cache a loop that takes the step as an argument, nor one made by a closure
+# (kinematics.py says the same of run_batch), and recompiling in every process would cost seconds.
+# The samples go to `step` as tuples, not row views (a view's reference count costs more than the
+# step's inputs: BENCHMARKS.md, Speed).
 @njit
-def _record_scalar(state, scratch, p, t, gyro, accel, states, status):
+def _forward_scalar(state, scratch, p, t, gyro, accel, x, cov, status):
     s, w, q = state[0], scratch[0], p[0]
     for k in range(t.shape[0]):
-        status[k] = scalar.step(s, w, q, t[k], gyro[k], accel[k])
-        states[k] = s
+        status[k] = scalar.step(
+            s, w, q, t[k], (gyro[k, 0], gyro[k, 1], gyro[k, 2]), (accel[k, 0], accel[k, 1], accel[k, 2])
+        )
+        _save_scalar(s, x, cov, k)
 
 
 @njit
-def _record_augmented(state, scratch, p, t, gyro, accel, states, status):
+def _forward_augmented(state, scratch, p, t, gyro, accel, x, cov, status):
     s, w, q = state[0], scratch[0], p[0]
     for k in range(t.shape[0]):
-        status[k] = augmented.step(s, w, q, t[k], gyro[k], accel[k])
-        states[k] = s
+        status[k] = augmented.step(
+            s, w, q, t[k], (gyro[k, 0], gyro[k, 1], gyro[k, 2]), (accel[k, 0], accel[k, 1], accel[k, 2])
+        )
+        _save_augmented(s, x, cov, k)
 
 
 @njit
-def _record_batista(state, scratch, p, t, gyro, accel, states, status):
+def _forward_batista(state, scratch, p, t, gyro, accel, x, cov, status):
     s, w, q = state[0], scratch[0], p[0]
     for k in range(t.shape[0]):
-        status[k] = batista.step(s, w, q, t[k], gyro[k], accel[k])
-        states[k] = s
+        status[k] = batista.step(
+            s, w, q, t[k], (gyro[k, 0], gyro[k, 1], gyro[k, 2]), (accel[k, 0], accel[k, 1], accel[k, 2])
+        )
+        _save_batista(s, x, cov, k)
+
+
+# The backward loops: reversed sample j is the forward filter's row rows[-1 - j]; after each step the
+# fusion of the two filters' blocks (the forward ones alone until the backward filter has started)
+# goes into `fused`, a record of the mode's state that `read` turns into row rows[-1 - j] of the
+# outputs. `p`: the backward filter's parameters (the gyro bias negated), `p_read`: the forward's, for
+# `read` (scalar's bias output is the parameter's).
+@inline
+def _combine(started, x_f, p_f, k, x_b, p_b, sign, roll, n, read_cov, x, cov, factor, work, vector):
+    """Row 0 of (x, cov): the fused estimate at forward row k, or the forward one if the backward
+    filter has not `started`."""
+    if started:
+        _fuse(x_f, p_f, k, x_b, p_b, sign, roll, n, read_cov, x, cov, factor, work, vector)
+    else:
+        x[0], cov[0] = x_f[k], p_f[k]
+
+
+@inline
+def _reversed_sample(t, gyro, accel, rows, j, ending):
+    """Sample j of the reversed stream of the accepted samples `rows` (`reversed_stream`), read in
+    place: its forward row k, the stamp -t_k, the negated gyro ('ending': of the next accepted
+    sample), the accelerometer."""
+    i = rows.shape[0] - 1 - j
+    k = rows[i]
+    g = rows[i + 1] if ending and i + 1 < rows.shape[0] else k
+    return k, -t[k], (-gyro[g, 0], -gyro[g, 1], -gyro[g, 2]), (accel[k, 0], accel[k, 1], accel[k, 2])
 
 
 @njit
-def _read_scalar(states, p, roll_pitch, quaternion, bias, cov):
-    for k in range(states.shape[0]):
-        scalar.read(states[k], p[0], roll_pitch[k], quaternion[k], bias[k], cov[k])
+def _backward_scalar(
+    state, scratch, p, t, gyro, accel, rows, x_f, p_f, sign, fused, p_read, out_rp, out_q, out_b, out_cov
+):
+    s, w, q, f, q_read = state[0], scratch[0], p[0], fused[0], p_read[0]
+    x_b, p_b, x, cov = np.empty_like(x_f[:1]), np.empty_like(p_f[:1]), np.empty_like(x_f[:1]), np.zeros_like(p_f[:1])
+    factor, work, vector = np.empty((sign.shape[0], sign.shape[0])), np.empty_like(p_f[0, 0]), np.empty(sign.shape[0])
+    for j in range(rows.shape[0]):
+        k, t_k, gyro_k, accel_k = _reversed_sample(t, gyro, accel, rows, j, q.gyro_ending)
+        scalar.step(s, w, q, t_k, gyro_k, accel_k)
+        _save_scalar(s, x_b, p_b, 0)
+        _combine(s.initialized, x_f, p_f, k, x_b, p_b, sign, True, 1, 1, x, cov, factor, work, vector)
+        _load_scalar(x, cov, 0, f)
+        scalar.read(f, q_read, out_rp[k], out_q[k], out_b[k], out_cov[k])
 
 
 @njit
-def _read_augmented(states, p, roll_pitch, quaternion, bias, cov):
-    for k in range(states.shape[0]):
-        augmented.read(states[k], p[0], roll_pitch[k], quaternion[k], bias[k], cov[k])
+def _backward_augmented(
+    state, scratch, p, t, gyro, accel, rows, x_f, p_f, sign, fused, p_read, out_rp, out_q, out_b, out_cov
+):
+    s, w, q, f, q_read = state[0], scratch[0], p[0], fused[0], p_read[0]
+    x_b, p_b, x, cov = np.empty_like(x_f[:1]), np.empty_like(p_f[:1]), np.empty_like(x_f[:1]), np.zeros_like(p_f[:1])
+    factor, work, vector = np.empty((sign.shape[0], sign.shape[0])), np.empty_like(p_f[0, 0]), np.empty(sign.shape[0])
+    for j in range(rows.shape[0]):
+        k, t_k, gyro_k, accel_k = _reversed_sample(t, gyro, accel, rows, j, q.gyro_ending)
+        augmented.step(s, w, q, t_k, gyro_k, accel_k)
+        _save_augmented(s, x_b, p_b, 0)
+        _combine(s.initialized, x_f, p_f, k, x_b, p_b, sign, True, 2, 1, x, cov, factor, work, vector)
+        _load_augmented(x, cov, 0, f)
+        augmented.read(f, q_read, out_rp[k], out_q[k], out_b[k], out_cov[k])
 
 
 @njit
-def _read_batista(states, p, roll_pitch, quaternion, bias, cov):
-    for k in range(states.shape[0]):
-        batista.read(states[k], p[0], roll_pitch[k], quaternion[k], bias[k], cov[k])
-
-
-# A mode's state as independent blocks for the fusion: x (N, blocks, n), P (N, blocks, n, n).
-Blocks = tuple[NDArray[np.float64], NDArray[np.float64]]
-
-
-def _scalar_blocks(states: np.ndarray) -> Blocks:
-    cov = states["cov"]
-    return states["roll_pitch"][:, :, None], np.stack([cov[:, 0, 0], cov[:, 1, 1]], axis=1)[:, :, None, None]
-
-
-def _scalar_store(states: np.ndarray, x: np.ndarray, cov: np.ndarray) -> None:
-    states["roll_pitch"] = x[:, :, 0]
-    states["cov"][:, 0, 0], states["cov"][:, 1, 1] = cov[:, 0, 0, 0], cov[:, 1, 0, 0]
-
-
-def _augmented_blocks(states: np.ndarray) -> Blocks:
-    return np.stack([states["roll_pitch"], states["bias"]], axis=2), states["cov"]
-
-
-def _augmented_store(states: np.ndarray, x: np.ndarray, cov: np.ndarray) -> None:
-    states["roll_pitch"], states["bias"], states["cov"] = x[:, :, 0], x[:, :, 1], cov
-
-
-def _batista_blocks(states: np.ndarray) -> Blocks:
-    return np.concatenate([states["gravity"], states["bias"]], axis=1)[:, None], states["cov"][:, None]
-
-
-def _batista_store(states: np.ndarray, x: np.ndarray, cov: np.ndarray) -> None:
-    states["gravity"], states["bias"], states["cov"] = x[:, 0, :3], x[:, 0, 3:], cov[:, 0]
+def _backward_batista(
+    state, scratch, p, t, gyro, accel, rows, x_f, p_f, sign, fused, p_read, out_rp, out_q, out_b, out_cov
+):
+    s, w, q, f, q_read = state[0], scratch[0], p[0], fused[0], p_read[0]
+    x_b, p_b, x, cov = np.empty_like(x_f[:1]), np.empty_like(p_f[:1]), np.empty_like(x_f[:1]), np.zeros_like(p_f[:1])
+    factor, work, vector = np.empty((sign.shape[0], sign.shape[0])), np.empty_like(p_f[0, 0]), np.empty(sign.shape[0])
+    for j in range(rows.shape[0]):
+        k, t_k, gyro_k, accel_k = _reversed_sample(t, gyro, accel, rows, j, q.gyro_ending)
+        batista.step(s, w, q, t_k, gyro_k, accel_k)
+        _save_batista(s, x_b, p_b, 0)
+        _combine(s.initialized, x_f, p_f, k, x_b, p_b, sign, False, 6, 3, x, cov, factor, work, vector)
+        _load_batista(x, cov, 0, f)
+        batista.read(f, q_read, out_rp[k], out_q[k], out_b[k], out_cov[k])
 
 
 @dataclass(frozen=True)
 class _Mode:
     """How the smoother sees one mode's state."""
 
-    record: Callable[..., None]  # compiled: every sample's step, its state record and status
-    read: Callable[..., None]  # compiled: outputs of every state record
-    blocks: Callable[[np.ndarray], Blocks]
-    store: Callable[[np.ndarray, np.ndarray, np.ndarray], None]  # fused (x, P) into the state records
+    forward: Callable[..., None]  # compiled: every sample's step, its status and blocks
+    backward: Callable[..., None]  # compiled: the backward filter, the fusion and the outputs
+    blocks: tuple[int, int]  # B blocks of n components
     reversed_sign: tuple[float, ...]  # each block component under time reversal (-1: a gyro bias)
-    roll: bool  # component 0 of block 0 is the roll angle (wrapped to [-pi, pi))
 
 
 _MODES = {
-    "scalar": _Mode(_record_scalar, _read_scalar, _scalar_blocks, _scalar_store, (1.0,), True),
-    "augmented": _Mode(_record_augmented, _read_augmented, _augmented_blocks, _augmented_store, (1.0, -1.0), True),
-    "batista": _Mode(_record_batista, _read_batista, _batista_blocks, _batista_store, (1.0,) * 3 + (-1.0,) * 3, False),
+    "scalar": _Mode(_forward_scalar, _backward_scalar, (2, 1), (1.0,)),
+    "augmented": _Mode(_forward_augmented, _backward_augmented, (2, 2), (1.0, -1.0)),
+    "batista": _Mode(_forward_batista, _backward_batista, (1, 6), (1.0,) * 3 + (-1.0,) * 3),
 }
 SMOOTHED_MODES = tuple(_MODES)
 
@@ -147,91 +290,13 @@ SMOOTHED_MODES = tuple(_MODES)
 def reversed_stream(
     t: np.ndarray, gyro: np.ndarray, accel: np.ndarray, gyro_interval: str
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The recording in reversed time: stamps -t, negated gyro ('ending': the next sample's), same accelerometer."""
+    """The recording in reversed time: stamps -t, negated gyro ('ending': the next sample's), same
+    accelerometer. What the backward filter runs over (`smooth` reads it in place: `_reversed_sample`)."""
     gyro_reversed = -gyro[::-1]
     if gyro_interval == "ending" and len(t) > 1:
         # reversed sample j is forward sample N-1-j; it covers the forward interval ending at sample N-j
         gyro_reversed = np.concatenate([gyro_reversed[:1], gyro_reversed[:-1]])
     return (np.ascontiguousarray(-t[::-1]), np.ascontiguousarray(gyro_reversed), np.ascontiguousarray(accel[::-1]))
-
-
-def _run(mode: _Mode, spec, params: CommonParams, t, gyro, accel) -> tuple[np.ndarray, np.ndarray]:
-    """Every sample's state record after it, and its step status."""
-    state, scratch = np.zeros(1, spec.state_dtype), np.zeros(1, spec.scratch_dtype)
-    states, status = np.zeros(len(t), spec.state_dtype), np.zeros(len(t), np.int64)
-    mode.record(state, scratch, spec.pack(params), t, gyro, accel, states, status)
-    return states, status
-
-
-@njit
-def _fuse_blocks(x_f, p_f, x_b, p_b, sign, roll, x, cov, total, factor):
-    """The two-filter fusion of every block (x (N, B, n), P (N, B, n, n)) into x, cov; the backward
-    block's components multiplied by `sign` first. Per block: S = P_f + P_b by Cholesky, S = L L^T,
-    K^T = S^-1 P_f, x = x_f + K (x_b - x_f), P = P_f - K P_f, then exactly symmetric. `total`,
-    `factor`: (n, n) scratch."""
-    n = sign.shape[0]
-    for k in range(x_f.shape[0]):
-        for block in range(x_f.shape[1]):
-            pf, pb = p_f[k, block], p_b[k, block]
-            for i in range(n):
-                for j in range(n):
-                    total[i, j] = pf[i, j] + sign[i] * sign[j] * pb[i, j]
-            for j in range(n):  # Cholesky factor, lower triangle
-                value = total[j, j]
-                for m in range(j):
-                    value -= factor[j, m] * factor[j, m]
-                factor[j, j] = math.sqrt(value)
-                for i in range(j + 1, n):
-                    value = total[i, j]
-                    for m in range(j):
-                        value -= factor[i, m] * factor[j, m]
-                    factor[i, j] = value / factor[j, j]
-            # K^T = S^-1 P_f, column by column of P_f, into `total` (no longer needed)
-            for c in range(n):
-                for i in range(n):  # forward substitution, L z = P_f[:, c]
-                    value = pf[i, c]
-                    for m in range(i):
-                        value -= factor[i, m] * total[m, c]
-                    total[i, c] = value / factor[i, i]
-                for i in range(n - 1, -1, -1):  # back substitution, L^T K^T[:, c] = z
-                    value = total[i, c]
-                    for m in range(i + 1, n):
-                        value -= factor[m, i] * total[m, c]
-                    total[i, c] = value / factor[i, i]
-            for i in range(n):  # K[i, j] = total[j, i]
-                difference = sign[i] * x_b[k, block, i] - x_f[k, block, i]
-                if roll and block == 0 and i == 0:
-                    difference = (difference + math.pi) % (2.0 * math.pi) - math.pi
-                factor[0, i] = difference
-            for i in range(n):
-                value = x_f[k, block, i]
-                for j in range(n):
-                    value += total[j, i] * factor[0, j]
-                x[k, block, i] = value
-            if roll and block == 0:
-                x[k, 0, 0] = (x[k, 0, 0] + math.pi) % (2.0 * math.pi) - math.pi
-            for i in range(n):
-                for j in range(i, n):
-                    value = pf[i, j]
-                    for m in range(n):
-                        value -= total[m, i] * pf[m, j]
-                    cov[k, block, i, j] = value
-            for i in range(n):
-                for j in range(i):
-                    cov[k, block, i, j] = cov[k, block, j, i]
-
-
-def _fuse(mode: _Mode, forward: np.ndarray, backward: np.ndarray) -> np.ndarray:
-    """The two-filter fusion of the forward and (time-aligned) backward state records."""
-    x_f, p_f = mode.blocks(forward)
-    x_b, p_b = mode.blocks(backward)
-    x, cov = np.empty_like(x_f), np.empty_like(p_f)
-    n = x_f.shape[-1]
-    sign = np.asarray(mode.reversed_sign)
-    _fuse_blocks(x_f, p_f, x_b, p_b, sign, mode.roll, x, cov, np.empty((n, n)), np.empty((n, n)))
-    fused = forward.copy()
-    mode.store(fused, x, cov)
-    return fused
 
 
 def smooth(
@@ -248,30 +313,30 @@ def smooth(
         raise ValueError(f"smoothing is available for modes {', '.join(map(repr, SMOOTHED_MODES))}, not {mode!r}")
     view = _MODES[mode]
     n = len(t)
-    forward, status = _run(view, spec, params, t, gyro, accel)
+    x_f, p_f = np.empty((n, *view.blocks)), np.empty((n, *view.blocks, view.blocks[1]))  # after each sample
+    status = np.empty(n, np.int8)
+    state, scratch = np.zeros(1, spec.state_dtype), np.zeros(1, spec.scratch_dtype)
+    view.forward(state, scratch, spec.pack(params), t, gyro, accel, x_f, p_f, status)
+    outputs = {
+        "roll_pitch": np.empty((n, 2)),
+        "quaternion": np.empty((n, 4)),
+        "gyro_bias": np.empty((n, 3)),
+        "tilt_covariance": np.empty((n, 2, 2)),
+    }
     accepted = np.flatnonzero(status >= 0)
-    fused = forward
     if len(accepted):
         backward_params = dataclasses.replace(params, gyro_bias=tuple(-np.asarray(params.gyro_bias, dtype=float)))
-        reversed_inputs = reversed_stream(t[accepted], gyro[accepted], accel[accepted], params.gyro_interval)
-        backward, _ = _run(view, spec, backward_params, *reversed_inputs)
-        fused = _fuse(view, forward[accepted], backward[::-1])
-        # where the backward filter has not started yet (the recording's last samples have no
-        # plausible accelerometer to start from: NO_START), the forward estimate alone
-        unstarted = ~backward[::-1]["initialized"]
-        fused[unstarted] = forward[accepted][unstarted]
-    outputs = {
-        "roll_pitch": np.full((n, 2), np.nan),
-        "quaternion": np.full((n, 4), np.nan),
-        "gyro_bias": np.full((n, 3), np.nan),
-        "tilt_covariance": np.full((n, 2, 2), np.nan),
-    }
-    if len(accepted):
-        smoothed = {name: np.empty((len(accepted), *value.shape[1:])) for name, value in outputs.items()}
-        view.read(fused, spec.pack(params), *smoothed.values())
-        # each row: the last accepted sample's at or before it
+        state, scratch, fused = (
+            np.zeros(1, spec.state_dtype),
+            np.zeros(1, spec.scratch_dtype),
+            np.zeros(1, spec.state_dtype),
+        )
+        inputs = (t, gyro, accel, accepted, x_f, p_f, np.asarray(view.reversed_sign))
+        view.backward(state, scratch, spec.pack(backward_params), *inputs, fused, spec.pack(params), *outputs.values())
+    if len(accepted) < n:
+        # each refused sample's row: the last accepted sample's at or before it (NaN before the first)
         last = np.searchsorted(accepted, np.arange(n), side="right") - 1
-        rows = last >= 0
-        for name, value in outputs.items():
-            value[rows] = smoothed[name][last[rows]]
+        for value in outputs.values():
+            value[last >= 0] = value[accepted[last[last >= 0]]]
+            value[last < 0] = np.nan
     return status, outputs
