@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from uav_attitude_est.core import kinematics
 from uav_attitude_est.core.frames import FLU_FROM_FRD, FLU_FROM_FRD_MATRIX, attitude_in_frame, vectors_in_frame
 from uav_attitude_est.core.inclinometer import accel_bias_from_window, level_gravity_reading, roll_pitch_from_accel
 from uav_attitude_est.core.rotations import (
@@ -102,3 +103,28 @@ def test_bias_calibration_keeps_gravity(frame):
     bias = accel_bias_from_window(mean_c, frame, G)
     np.testing.assert_allclose(mean_c - bias, level_gravity_reading(frame, G))
     assert np.linalg.norm(mean_c - bias) == pytest.approx(G)
+
+
+def _wrap(angle):
+    return (angle + np.pi) % (2 * np.pi) - np.pi
+
+
+def test_angles_taken_from_a_nearby_direction_are_atan2s():
+    # scalar and augmented take the predicted angles, and the innovations (eq. 2's angles minus the
+    # predicted ones), from the angle between two nearby directions: by its series below a tangent of
+    # 0.1, else by atan2 as eq. 2. Either way atan2's angle to rounding, across the threshold and the
+    # roll's wrap at +-pi, at any length of the two vectors.
+    n = 4000
+    angle0 = rng.uniform(-np.pi, np.pi, n)
+    turn = np.concatenate([rng.uniform(-0.12, 0.12, n // 2), rng.uniform(-np.pi, np.pi, n // 2)])
+    length0, length = rng.uniform(0.1, 20.0, n), rng.uniform(0.1, 20.0, n)
+    y0, x0 = length0 * np.sin(angle0), length0 * np.cos(angle0)
+    y, x = length * np.sin(angle0 + turn), length * np.cos(angle0 + turn)
+    expected = np.arctan2(y, x)
+    near = np.array([kinematics.atan2_near(*args) for args in zip(y, x, angle0, y0, x0, strict=True)])
+    between = np.array([kinematics.angle_between(*args) for args in zip(y, x, angle0, y0, x0, strict=True)])
+    assert np.abs(_wrap(near - expected)).max() < 2e-15
+    assert np.abs(_wrap(between - (expected - angle0))).max() < 2e-15
+    assert np.all((-np.pi <= between) & (between < np.pi))
+    # an accelerometer along x alone: eq. 2's roll is atan2(0, 0) = 0, whatever the predicted roll
+    assert kinematics.angle_between(0.0, 0.0, 0.3, np.sin(0.3), np.cos(0.3)) == pytest.approx(-0.3, abs=1e-16)

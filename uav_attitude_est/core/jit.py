@@ -15,6 +15,14 @@ Every compiled function contracts a * b + c into one fused multiply-add where LL
 (`fastmath={"contract"}`: one rounding instead of two, nothing else of fastmath: no reassociation,
 NaN and infinity kept) and uses numpy's error model (a division by zero gives inf or NaN instead of
 a check and an exception on every division).
+
+Why the per-sample helpers of a compiled loop are `inline` (numba inlines them before compiling),
+not separate `njit` functions: numba links a callee into each caller's module as a weak
+(linkonce_odr) copy, optimized again there. In a process that compiled them, a call that LLVM did
+not inline can reach the callee's own compiled copy; in one that loaded the caller from the cache,
+the caller's copy. With `contract` the two copies may fuse different multiply-adds: the estimates of
+a freshly compiled process and of a cached one then differed by a few ulps per step (5e-14 rad over
+a bag; issue 9). Inlined, the step is one function compiled once, and both give the same bits.
 """
 
 from __future__ import annotations
@@ -65,8 +73,8 @@ if _SourceHashLocator not in CacheImpl._locator_classes:
     CacheImpl._locator_classes.insert(0, _SourceHashLocator)
 
 njit = numba.njit(cache=True, nogil=True, error_model="numpy", fastmath={"contract"})
-# For a function called once per sample with arrays that carry a reference count (a row view of the
-# inputs or outputs): numba inlines it into its caller before compiling, where the pairs of
-# reference count updates around the call cancel out. As a separate call, each array argument costs
-# two atomic updates per sample, more than the filter's whole step's inputs (issue 9, BENCHMARKS.md).
+# For a function called once per sample: numba inlines it into its caller before compiling, so the
+# step is compiled as one function (same bits fresh and cached, module docstring), and the pairs of
+# reference count updates around a call with an array argument (a row view of the inputs or outputs)
+# cancel out; as a separate call each costs two atomic updates per sample (issue 9, BENCHMARKS.md).
 inline = numba.njit(cache=True, nogil=True, error_model="numpy", fastmath={"contract"}, inline="always")

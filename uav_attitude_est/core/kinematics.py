@@ -40,22 +40,37 @@ ACCEL_MIN_G = 0.1
 _SMALL_ANGLE = 0.1
 
 
+# Taylor coefficients in a^2 (k = 0..4) of sin(a)/a, (1 - cos(a))/a^2 and (a - sin(a))/a^3:
+# (-1)^k / (2k + 1)!, (-1)^k / (2k + 2)!, (-1)^k / (2k + 3)!. Multiplied, not divided by, in the
+# series: a division by a constant is not turned into a multiplication by the compiler (it rounds
+# differently), and four nested divisions cost more than the rest of a rotation.
+_SINC_COEFFICIENTS = tuple((-1.0) ** k / math.factorial(2 * k + 1) for k in range(5))
+_COSC_COEFFICIENTS = tuple((-1.0) ** k / math.factorial(2 * k + 2) for k in range(5))
+_SINC3_COEFFICIENTS = tuple((-1.0) ** k / math.factorial(2 * k + 3) for k in range(5))
+
+
+@njit
+def _series_in_a2(c, a2):
+    """c[0] + c[1] a2 + ... + c[4] a2^4 (Horner form)."""
+    return c[0] + a2 * (c[1] + a2 * (c[2] + a2 * (c[3] + a2 * c[4])))
+
+
 @njit
 def _sinc_series(a2):
     """sin(a)/a for a small, from a2 = a^2 (Taylor to a^8)."""
-    return 1.0 - a2 / 6.0 * (1.0 - a2 / 20.0 * (1.0 - a2 / 42.0 * (1.0 - a2 / 72.0)))
+    return _series_in_a2(_SINC_COEFFICIENTS, a2)
 
 
 @njit
 def _cosc_series(a2):
     """(1 - cos(a))/a^2 for a small, from a2 = a^2 (Taylor to a^8)."""
-    return 0.5 * (1.0 - a2 / 12.0 * (1.0 - a2 / 30.0 * (1.0 - a2 / 56.0 * (1.0 - a2 / 90.0))))
+    return _series_in_a2(_COSC_COEFFICIENTS, a2)
 
 
 @njit
 def _sinc3_series(a2):
     """(a - sin(a))/a^3 for a small, from a2 = a^2 (Taylor to a^8)."""
-    return (1.0 - a2 / 20.0 * (1.0 - a2 / 42.0 * (1.0 - a2 / 72.0 * (1.0 - a2 / 110.0)))) / 6.0
+    return _series_in_a2(_SINC3_COEFFICIENTS, a2)
 
 
 @njit
@@ -119,6 +134,66 @@ def flu_roll_pitch(v):
     return math.atan2(v[1], v[2]), math.atan2(-v[0], math.sqrt(v[1] * v[1] + v[2] * v[2]))
 
 
+# Below this tangent of the angle between two directions, `atan2_near` and `angle_between` take the
+# angle by its series instead of atan2 (the usual case: one sample's turn, a filter's innovation).
+# The series stop at the 17th power: the first term left out is below 1e-17 of the result (0.1^18 / 19).
+_SMALL_TANGENT = 0.1
+# (-1)^k / (2k + 1), k = 1..8: the coefficients of atan's Taylor series after the first
+_ATAN_COEFFICIENTS = tuple((-1.0) ** k / (2 * k + 1) for k in range(1, 9))
+
+
+@njit
+def _atan_series(z):
+    """atan(z) for |z| <= _SMALL_TANGENT (Taylor to z^17, Horner form)."""
+    z2 = z * z
+    c = _ATAN_COEFFICIENTS
+    tail = c[4] + z2 * (c[5] + z2 * (c[6] + z2 * c[7]))
+    return z + z * z2 * (c[0] + z2 * (c[1] + z2 * (c[2] + z2 * (c[3] + z2 * tail))))
+
+
+@njit
+def atan2_near(y, x, angle0, y0, x0):
+    """atan2(y, x), knowing `angle0` = atan2(y0, x0) (+ 2 pi k) of a nearby direction (y0, x0): angle0
+    plus the angle between the two directions, by its series when that is small (a libm atan2 call
+    saved), else atan2(y, x) itself. The same angle either way, up to rounding; not wrapped."""
+    cross, dot = x0 * y - y0 * x, x0 * x + y0 * y
+    if abs(cross) < _SMALL_TANGENT * dot:
+        return angle0 + _atan_series(cross / dot)
+    return math.atan2(y, x)
+
+
+@njit
+def angle_between(y, x, angle0, y0, x0):
+    """wrap_angle(atan2(y, x) - angle0), knowing `angle0` = atan2(y0, x0) (+ 2 pi k): by the series of
+    the angle between the directions (y0, x0) and (y, x) when it is small, else with atan2(y, x)."""
+    cross, dot = x0 * y - y0 * x, x0 * x + y0 * y
+    if abs(cross) < _SMALL_TANGENT * dot:
+        return _atan_series(cross / dot)
+    return wrap_angle(math.atan2(y, x) - angle0)
+
+
+@inline
+def flu_roll_pitch_near(v, roll_pitch, trig):
+    """`flu_roll_pitch(v)` (roll wrapped, pitch in [-pi/2, pi/2]), knowing the angles `roll_pitch` of
+    a nearby direction and `trig` = (sin, cos) of its roll, then of its pitch (`atan2_near`)."""
+    sin_roll, cos_roll, sin_pitch, cos_pitch = trig
+    roll = atan2_near(v[1], v[2], roll_pitch[0], sin_roll, cos_roll)
+    pitch = atan2_near(-v[0], math.sqrt(v[1] * v[1] + v[2] * v[2]), roll_pitch[1], sin_pitch, cos_pitch)
+    return wrap_angle(roll), min(max(pitch, -0.5 * math.pi), 0.5 * math.pi)
+
+
+@inline
+def flu_innovations(measured, predicted_up, predicted):
+    """wrap_angle(flu_roll_pitch(measured) - predicted) per axis: the inclinometer's angles (eq. 2)
+    minus the predicted ones, `predicted` being the angles of the direction `predicted_up`
+    (`angle_between`: no atan2 call when they are close)."""
+    m, v = measured, predicted_up
+    roll = angle_between(m[1], m[2], predicted[0], v[1], v[2])
+    m_h, v_h = math.sqrt(m[1] * m[1] + m[2] * m[2]), math.sqrt(v[1] * v[1] + v[2] * v[2])
+    pitch = angle_between(-m[0], m_h, predicted[1], -v[0], v_h)
+    return roll, pitch
+
+
 @njit
 def flu_up_direction(roll, pitch, out):
     """Unit 'up' direction in FLU body axes for the given roll and pitch (eq. 1, FLU signs)."""
@@ -161,11 +236,13 @@ def angle_halves(state):
 
 @njit
 def flu_up_from_halves(halves, out):
-    """`flu_up_direction` from the sines and cosines of roll/2 and pitch/2 (double-angle formulas)."""
+    """`flu_up_direction` from the sines and cosines of roll/2 and pitch/2 (double-angle formulas);
+    returns sin and cos of roll, then of pitch."""
     sr, cr, sp, cp = halves
     sin_roll, cos_roll = 2.0 * sr * cr, (cr - sr) * (cr + sr)
     sin_pitch, cos_pitch = 2.0 * sp * cp, (cp - sp) * (cp + sp)
     out[0], out[1], out[2] = -sin_pitch, cos_pitch * sin_roll, cos_pitch * cos_roll
+    return sin_roll, cos_roll, sin_pitch, cos_pitch
 
 
 @njit
@@ -424,7 +501,7 @@ def rotate_gravity_pair(rate, dt, v, w):
 _LOWPASS_DAMPING = 1.0 / math.sqrt(2.0)
 
 
-@njit
+@inline
 def lowpass_accel(state, scratch, p, rate, dt):
     """Low-pass of the accelerometer in an inertial frame, into `scratch.a_measured` (body axes).
 

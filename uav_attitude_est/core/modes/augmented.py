@@ -81,7 +81,7 @@ def set_state(state, roll: float, pitch: float, gyro_bias: np.ndarray, accel_nor
     state["bias"] = gyro_bias[0], gyro_bias[1]
 
 
-@njit
+@inline
 def _start(state, p, measured):
     """The first sample: the inclinometer's angles, the `gyro_bias` parameter, covariance P(0)."""
     state.roll_pitch[0], state.roll_pitch[1] = measured
@@ -91,14 +91,14 @@ def _start(state, p, measured):
         state.cov[axis, 0, 0], state.cov[axis, 1, 1] = p.initial_angle_variance, p.initial_bias_variance
 
 
-@njit
+@inline
 def _predict(state, scratch, p, dt):
     """Turn 'up' by the mean rate minus the bias; P = F P F^T + Qd per axis. Returns the predicted angles."""
     rate, up = scratch.rate, scratch.up
     rate[0] = scratch.w_mean[0] - state.bias[0]
     rate[1] = scratch.w_mean[1] - state.bias[1]
     rate[2] = scratch.w_mean[2] - p.gyro_bias[2]
-    km.flu_up_from_halves(km.angle_halves(state), up)
+    trig = km.flu_up_from_halves(km.angle_halves(state), up)
     km.rotate_gravity(rate, dt, up, up)
     for axis in range(2):
         c = state.cov[axis]
@@ -107,20 +107,21 @@ def _predict(state, scratch, p, dt):
         p01 = c[0, 1] - dt * c[1, 1] - q_bias * dt * dt / 2.0
         p11 = c[1, 1] + q_bias * dt
         c[0, 0], c[0, 1], c[1, 0], c[1, 1] = p00, p01, p01, p11
-    return km.flu_roll_pitch(up)
+    return km.flu_roll_pitch_near(up, state.roll_pitch, trig)
 
 
-@njit
-def _correct(state, scratch, p, dt, predicted, measured):
+@inline
+def _correct(state, scratch, p, dt, predicted, innovations):
     """H = [1, 0], measurement variance R' / dt, R' = R (1 + D / s^2) adapted to linear
-    accelerations (`kinematics.disturbance_factor`); P = P- - K S K^T written so that it stays symmetric."""
+    accelerations (`kinematics.disturbance_factor`); P = P- - K S K^T written so that it stays
+    symmetric. `innovations`: the wrapped measured - predicted angles (`kinematics.flu_innovations`)."""
     factor = km.disturbance_factor(state, p, dt, scratch.a_now, scratch.up, p.gravity)
     for axis in range(2):
         c = state.cov[axis]
         p00, p01, p11 = c[0, 0], c[0, 1], c[1, 1]
         innovation_variance = p00 + factor * p.measurement_noise[axis] / dt
         gain_angle, gain_bias = p00 / innovation_variance, p01 / innovation_variance
-        innovation = km.wrap_angle(measured[axis] - predicted[axis])
+        innovation = innovations[axis]
         state.roll_pitch[axis] = predicted[axis] + gain_angle * innovation
         state.bias[axis] += gain_bias * innovation
         c[0, 0] = p00 - gain_angle * p00
@@ -130,7 +131,7 @@ def _correct(state, scratch, p, dt, predicted, measured):
     km.keep_angle_halves(state)
 
 
-@njit
+@inline
 def _reinitialise(state, p, measured):
     """After a gap over max_gap: the angles from the inclinometer with variance P(0)[0,0], their
     cross-covariance with the bias zero; the bias estimate and its variance kept."""
@@ -152,7 +153,7 @@ def step(state, scratch, p, t, gyro, accel):
         predicted = _predict(state, scratch, p, dt)
         km.lowpass_accel(state, scratch, p, scratch.rate, dt)
         if status == km.UPDATED:
-            _correct(state, scratch, p, dt, predicted, km.flu_roll_pitch(scratch.a_measured))
+            _correct(state, scratch, p, dt, predicted, km.flu_innovations(scratch.a_measured, scratch.up, predicted))
         else:  # correction skipped (status.py): the prediction is the estimate
             state.roll_pitch[0], state.roll_pitch[1] = predicted
             if status == km.GYRO_SATURATED:

@@ -88,7 +88,7 @@ def set_state(state, roll: float, pitch: float, gyro_bias: np.ndarray, accel_nor
     state["roll_pitch"] = roll, pitch
 
 
-@njit
+@inline
 def _start(state, p, measured):
     """The first sample: the inclinometer's angles, variance P(0)."""
     state.roll_pitch[0], state.roll_pitch[1] = measured
@@ -96,28 +96,29 @@ def _start(state, p, measured):
     state.cov[0, 0] = state.cov[1, 1] = p.initial_angle_variance
 
 
-@njit
+@inline
 def _predict(state, scratch, p, dt):
     """Turn the 'up' direction by the bias-corrected mean rate; P += Q dt. Returns the predicted angles."""
     rate, up = scratch.rate, scratch.up
     for i in range(3):
         rate[i] = scratch.w_mean[i] - p.gyro_bias[i]
-    km.flu_up_from_halves(km.angle_halves(state), up)
+    trig = km.flu_up_from_halves(km.angle_halves(state), up)
     km.rotate_gravity(rate, dt, up, up)
     for axis in range(2):
         state.cov[axis, axis] = state.cov[axis, axis] + p.angle_process_noise[axis] * dt
-    return km.flu_roll_pitch(up)
+    return km.flu_roll_pitch_near(up, state.roll_pitch, trig)
 
 
-@njit
-def _correct(state, scratch, p, dt, predicted, measured):
-    """K = P / (P + R' / dt); angle = predicted + K (measured - predicted), roll innovation wrapped.
-    R' = R (1 + D / s^2), adapted to linear accelerations (`kinematics.disturbance_factor`)."""
+@inline
+def _correct(state, scratch, p, dt, predicted, innovation):
+    """K = P / (P + R' / dt); angle = predicted + K (measured - predicted), `innovation` the wrapped
+    measured - predicted (`kinematics.flu_innovations`). R' = R (1 + D / s^2), adapted to linear
+    accelerations (`kinematics.disturbance_factor`)."""
     factor = km.disturbance_factor(state, p, dt, scratch.a_now, scratch.up, p.gravity)
     for axis in range(2):
         variance = state.cov[axis, axis]
         gain = variance / (variance + factor * p.measurement_noise[axis] / dt)
-        state.roll_pitch[axis] = predicted[axis] + gain * km.wrap_angle(measured[axis] - predicted[axis])
+        state.roll_pitch[axis] = predicted[axis] + gain * innovation[axis]
         state.cov[axis, axis] = (1.0 - gain) * variance
     state.roll_pitch[0] = km.wrap_angle(state.roll_pitch[0])
     km.keep_angle_halves(state)
@@ -134,7 +135,7 @@ def step(state, scratch, p, t, gyro, accel):
         predicted = _predict(state, scratch, p, dt)
         km.lowpass_accel(state, scratch, p, scratch.rate, dt)
         if status == km.UPDATED:
-            _correct(state, scratch, p, dt, predicted, km.flu_roll_pitch(scratch.a_measured))
+            _correct(state, scratch, p, dt, predicted, km.flu_innovations(scratch.a_measured, scratch.up, predicted))
         else:  # correction skipped (status.py): the prediction is the estimate
             state.roll_pitch[0], state.roll_pitch[1] = predicted
             if status == km.GYRO_SATURATED:
