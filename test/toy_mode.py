@@ -82,7 +82,6 @@ SPEC = ModeSpec(
     params_dtype=PARAMS,
     pack=lambda params: km.pack(params, PARAMS),
     set_state=set_state,
-    update=update,
     read=read,
     run_batch=run_batch,
     noise_parameters=noise_parameters,

@@ -1,9 +1,11 @@
 """One interface to every filter mode: per sample (`AttitudeFilter.update`), in batch
 (`AttitudeFilter.update_batch`), and the whole-recording wrapper `estimate`.
 
-Both paths run the same compiled step of the mode (`uav_attitude_est.core.modes`), so they give the
-same numbers. The filter's records (state, scratch, packed parameters; modes/contract.py) are
-preallocated: a step creates no Python objects.
+Both paths run the same compiled batch loop of the mode (`ModeSpec.run_batch`; per sample on one
+row), the same machine code, so they give the same numbers to the last bit: a step compiled
+separately for the per-sample path could fuse multiply-adds differently (core/jit.py). The filter's
+records (state, scratch, packed parameters; modes/contract.py) are preallocated: a step creates no
+Python objects.
 """
 
 from __future__ import annotations
@@ -77,10 +79,11 @@ class AttitudeFilter:
         self._packed = self._pack(self.params)
         self._state = np.zeros(1, self.spec.state_dtype)
         self._scratch = np.zeros(1, self.spec.scratch_dtype)
-        self._roll_pitch = np.full(2, np.nan)
-        self._quaternion = np.full(4, np.nan)
-        self._gyro_bias = np.full(3, np.nan)
-        self._tilt_covariance = np.full((2, 2), np.nan)
+        # one sample's inputs and outputs as rows of run_batch's arrays (the module docstring)
+        self._sample = (np.zeros(1), np.zeros((1, 3)), np.zeros((1, 3)))
+        self._rows = (np.full((1, 2), np.nan), np.full((1, 4), np.nan), np.full((1, 3), np.nan))
+        self._rows += (np.full((1, 2, 2), np.nan), np.zeros(1, np.int8))
+        self._roll_pitch, self._quaternion, self._gyro_bias, self._tilt_covariance = (row[0] for row in self._rows[:4])
 
     def _pack(self, params: CommonParams) -> np.ndarray:
         if type(params) is not self.spec.params:
@@ -88,12 +91,11 @@ class AttitudeFilter:
         return self.spec.pack(params)
 
     def update(self, t: float, gyro: ArrayLike, accel: ArrayLike) -> SampleStatus:
-        gyro = np.asarray(gyro, dtype=float)
-        accel = np.asarray(accel, dtype=float)
-        status = self.spec.update(self._state, self._scratch, self._packed, float(t), gyro, accel)
-        if status >= 0:
-            self._read()
-        return BY_CODE[status]
+        sample_t, sample_gyro, sample_accel = self._sample
+        sample_t[0], sample_gyro[0], sample_accel[0] = t, gyro, accel
+        # run_batch rewrites the outputs from the state after a refused sample too: the same values
+        self.spec.run_batch(self._state, self._scratch, self._packed, *self._sample, *self._rows)
+        return BY_CODE[int(self._rows[4][0])]
 
     def update_batch(self, t: ArrayLike, gyro: ArrayLike, accel: ArrayLike) -> Estimate:
         """`update` for every sample (t (N,) s, gyro and accel (N, 3)), compiled: the estimates and

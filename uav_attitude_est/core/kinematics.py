@@ -3,8 +3,8 @@
 Every function here is compiled with numba (`njit`, jit.py) and works in place on a mode's
 records, allocating nothing: its `state` (the estimate, its covariance and the last sample), its
 `scratch` (what one step computes and throws away) and its packed parameters (`p`, converted to the
-filter's axes once). Each mode module repeats the same short `update` and `run_batch` wrappers over
-its own `step` and `read`: numba does not cache a compiled loop that takes the step function as an
+filter's axes once). Each mode module repeats the same short `run_batch` and `read_record` wrappers
+over its own `step` and `read`: numba does not cache a compiled loop that takes the step function as an
 argument, and recompiling it in every process would cost seconds.
 
 Discretization, common to all filters (see each filter for its covariance):

@@ -176,12 +176,6 @@ def read(state, p, out_roll_pitch, out_quaternion, out_bias, out_cov):
 
 
 @njit
-def update(state, scratch, p, t, gyro, accel):
-    """`step` on the records of one-element arrays (the per-sample path)."""
-    return step(state[0], scratch[0], p[0], t, (gyro[0], gyro[1], gyro[2]), (accel[0], accel[1], accel[2]))
-
-
-@njit
 def read_record(state, p, out_roll_pitch, out_quaternion, out_bias, out_cov):
     read(state[0], p[0], out_roll_pitch, out_quaternion, out_bias, out_cov)
 
@@ -236,7 +230,6 @@ SPEC = ModeSpec(
     params_dtype=PARAMS,
     pack=pack,
     set_state=set_state,
-    update=update,
     read=read_record,
     run_batch=run_batch,
     noise_parameters=noise_parameters,

@@ -58,15 +58,15 @@ class ModeSpec:
     """Everything about one filter mode.
 
     Compiled functions (numba), records as in the module docstring:
-    - `update(state, scratch, p, t, gyro, accel) -> status`: one sample, on records of one-element
-      arrays (the per-sample path); a `SampleStatus` code (core/status.py; negative: refused, state
-      unchanged), as `kinematics.prepare_inputs` gives it; the mode decides per code what to do;
     - `read(state, p, roll_pitch, quaternion, gyro_bias, tilt_covariance)`: outputs in the IMU's
       convention into the given (2,), (4,), (3,), (2, 2) arrays; `gyro_bias` is the bias the step
       subtracts: the estimate on `bias_axes`, the `gyro_bias` parameter on the others (never NaN);
     - `run_batch(state, scratch, p, t, gyro, accel, roll_pitch, quaternion, gyro_bias, tilt_covariance,
-      status)`: `update` per sample, its code into `status` (N,) int8, then `read` into the (N, ...)
-      arrays once the filter has started (rows before are left as they are).
+      status)`: the step per sample on the records of one-element arrays, its `SampleStatus` code
+      (core/status.py; negative: refused, state unchanged; as `kinematics.prepare_inputs` gives it,
+      the mode decides per code what to do) into `status` (N,) int8, then `read` into the (N, ...)
+      arrays once the filter has started (rows before are left as they are). Also the per-sample
+      path (`AttitudeFilter.update`, one row): both run the same machine code.
     Python functions:
     - `pack(params) -> packed`: a one-element array of `params_dtype` (common head: `kinematics.pack_common`);
     - `set_state(state, roll, pitch, gyro_bias, accel_norm)`: overwrite the estimate of a state
@@ -83,7 +83,6 @@ class ModeSpec:
     params_dtype: np.dtype
     pack: Callable[[CommonParams], np.ndarray]
     set_state: Callable[..., None]
-    update: Callable[..., int]
     read: Callable[..., None]
     run_batch: Callable[..., None]
     noise_parameters: Callable[[NoiseStatistics], dict[str, Any]]
