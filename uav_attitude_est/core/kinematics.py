@@ -478,7 +478,7 @@ def disturbance_factor(state, p, dt, accel, direction, magnitude):
     return 1.0 + state.disturbance / (scale * scale)
 
 
-@njit
+@inline
 def rotate_gravity_pair(rate, dt, v, w):
     """`rotate_gravity` of two world-fixed vectors in place, by the same rotation (computed once)."""
     ux, uy, uz = -rate[0] * dt, -rate[1] * dt, -rate[2] * dt
@@ -559,7 +559,7 @@ def lowpass_accel(state, scratch, p, rate, dt):
         scratch.a_measured[i] = lowpass[i]
 
 
-@njit
+@inline
 def _butterworth_transition(time_constant, dt):
     """exp(A dt) of the second-order Butterworth low-pass of mean delay `time_constant` (lowpass_accel):
     A = [[0, 1], [-w^2, -2 zeta w]] has the poles -s +- i wd, s = zeta w, wd = w sqrt(1 - zeta^2), and
