@@ -139,3 +139,17 @@ def test_a_bias_the_mode_does_not_estimate_is_the_parameter_in_the_smoothed_rows
     axes = slice(0, 3) if mode == "scalar" else slice(2, 3)
     np.testing.assert_array_equal(smoothed[:, axes], causal[:, axes])
     np.testing.assert_array_equal(smoothed[:, axes], np.broadcast_to(bias, (len(t), 3))[:, axes])
+
+
+def test_an_initial_state_is_refused_with_the_parameter_to_use_instead():
+    # `initial` starts the causal filter; the smoother's first estimates come from the backward filter,
+    # and the message names the parameter that starts both filters' bias estimates
+    bias = np.radians([2.0, -3.0, 1.0])
+    t, gyro, accel, _ = hover_with_bursts(bias, seed=3, duration=2.0)
+    with pytest.raises(ValueError, match="gyro_bias parameter"):
+        estimate(t, gyro, accel, smooth=True, initial={"roll": 0.0, "pitch": 0.0})
+    # which does what it says: over 2 s batista learns only part of a 3 deg/s bias from zero (measured
+    # 0.98 deg/s off at worst), and keeps the known one (0.37 deg/s off at worst)
+    unknown = estimate(t, gyro, accel, smooth=True).gyro_bias
+    known = estimate(t, gyro, accel, smooth=True, gyro_bias=tuple(bias)).gyro_bias
+    assert np.degrees(np.abs(known - bias)).max() < 0.5 < np.degrees(np.abs(unknown - bias)).max()

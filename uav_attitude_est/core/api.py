@@ -272,13 +272,20 @@ def estimate(
     with each); raises only on wrong shapes or parameters, never on the data.
     `smooth=True`: offline, every estimate from the whole recording (the past and the future), the
     two-filter smoother of `core/smoother.py`; refused samples are then skipped, their rows repeat the
-    last accepted sample's estimate (NaN before the first), and `initial` is not available.
+    last accepted sample's estimate (NaN before the first); `initial` is refused (ValueError): a known
+    gyro bias is the `gyro_bias` parameter then, which starts both filters' bias estimates.
     """
     t, gyro, accel = _inputs(t, gyro, accel)
     f = make_filter(mode, **params)
     if smooth:
         if initial is not None:
-            raise ValueError("initial is for the causal filter: the smoother starts both of its filters from the data")
+            # one filter's start would not be the smoother's: the backward filter gives the first
+            # samples' attitude from the data after them, and a known bias is a parameter of both
+            raise ValueError(
+                "initial= is for the causal filter, not with smooth=True: the smoother's first estimates come "
+                "from the samples after them (the backward filter); give a known gyro bias as the gyro_bias "
+                "parameter, which starts the bias estimate of both of its filters"
+            )
         status, out = smoother.smooth(t, gyro, accel, mode, f.params)
         roll_pitch = out["roll_pitch"]
         return Estimate(
