@@ -103,8 +103,8 @@ def _load_batista(x, cov, k, s):
 
 @inline
 def _fuse(x_f, p_f, k, x_b, p_b, sign, roll, n, read_cov, x, cov, factor, work, vector):
-    """The two-filter fusion of row k of the forward blocks with row 0 of the backward ones (whose
-    components are multiplied by `sign` first: time reversal) into row 0 of x, cov:
+    """The two-filter fusion (the module's K, x, P) of row k of the forward blocks with row 0 of the
+    backward ones (whose components are multiplied by `sign` first: time reversal) into row 0 of x, cov:
 
         S = P_f + P_b = L L^T (Cholesky),  x = x_f + P_f S^-1 (x_b - x_f),
         P = P_f - P_f S^-1 P_f = P_f - Y^T Y,  Y = L^-1 P_f,
@@ -112,8 +112,9 @@ def _fuse(x_f, p_f, k, x_b, p_b, sign, roll, n, read_cov, x, cov, factor, work, 
     of P only the leading `read_cov` rows and columns (what the mode's `read` uses; exactly symmetric).
     The diagonal of `factor` holds 1 / L_jj: one division per row, products in the substitutions.
     `factor`, `work`: (n, n) scratch, `vector`: (n,). `n` and `read_cov` are constants in every
-    caller: inlined, the compiler specialises the loops for them (batista's fusion 0.18 us, 0.5 with
-    n read from `sign`; a scratch benchmark)."""
+    caller: inlined, the compiler specialises the loops for them (on batista's 6 x 6, before it had
+    `_fuse_gravity_bias`: 0.18 us a fusion, 0.5 with n read from `sign`; a scratch benchmark).
+    Used for scalar's and augmented's blocks; batista's has its own, faster form."""
     for block in range(x_f.shape[1]):
         pf, pb = p_f[k, block], p_b[0, block]
         for j in range(n):  # Cholesky factor of S, lower triangle
@@ -158,6 +159,90 @@ def _fuse(x_f, p_f, k, x_b, p_b, sign, roll, n, read_cov, x, cov, factor, work, 
                     value -= work[m, i] * work[m, j]
                 cov[0, block, i, j] = value
                 cov[0, block, j, i] = value
+
+
+@inline
+def _inverse_3x3_symmetric(m, offset, inverse):
+    """inverse = the inverse of the symmetric 3 x 3 block m[offset:offset + 3, offset:offset + 3] (upper
+    triangle read), by its adjugate: one division."""
+    a, b, c = m[offset, offset], m[offset, offset + 1], m[offset, offset + 2]
+    d, e, f = m[offset + 1, offset + 1], m[offset + 1, offset + 2], m[offset + 2, offset + 2]
+    c00, c01, c02 = d * f - e * e, c * e - b * f, b * e - c * d
+    c11, c12, c22 = a * f - c * c, b * c - a * e, a * d - b * b
+    r = 1.0 / (a * c00 + b * c01 + c * c02)
+    inverse[0, 0], inverse[1, 1], inverse[2, 2] = c00 * r, c11 * r, c22 * r
+    inverse[0, 1] = inverse[1, 0] = c01 * r
+    inverse[0, 2] = inverse[2, 0] = c02 * r
+    inverse[1, 2] = inverse[2, 1] = c12 * r
+
+
+@inline
+def _fuse_gravity_bias(x_f, p_f, k, x_b, p_b, x, cov, total, gain, inverses):
+    """`_fuse` for batista's one 6-component block, (gravity, bias), by 3 x 3 blocks: with
+    S = P_f + P_b = [[A, B], [B^T, C]] (the backward bias negated: B's sign flips),
+    G = A^-1 B and the Schur complement T = C - B^T G,
+
+        S^-1 [u; v] = [A^-1 u - G z; z],  z = T^-1 (v - G^T u),
+
+    applied to d = x_b - x_f and to P_f's gravity columns: x = x_f + P_f S^-1 d and, of P, the
+    gravity block P_f,gg - P_f[:, :3]^T S^-1 P_f[:, :3] (what `read` uses). Two divisions (the
+    adjugates of A and T), no square root: the products are independent, where the Cholesky
+    factor's rows wait for each other (0.085 against 0.13 us a fusion in a scratch benchmark).
+    `total`: (6, 6), `gain`: (3, 3), `inverses`: (2, 3, 3) scratch; x (1, 1, 6), cov (1, 1, 6, 6)."""
+    pf, pb = p_f[k, 0], p_b[0, 0]
+    a_inverse, t_inverse = inverses[0], inverses[1]
+    for i in range(6):
+        for j in range(i, 6):
+            total[i, j] = pf[i, j] + pb[i, j] if (i < 3) == (j < 3) else pf[i, j] - pb[i, j]
+    _inverse_3x3_symmetric(total, 0, a_inverse)
+    for i in range(3):  # G = A^-1 B
+        for j in range(3):
+            gain[i, j] = (
+                a_inverse[i, 0] * total[0, 3 + j]
+                + a_inverse[i, 1] * total[1, 3 + j]
+                + a_inverse[i, 2] * total[2, 3 + j]
+            )
+    for i in range(3):  # T = C - B^T G, in place of C (upper triangle)
+        for j in range(i, 3):
+            total[3 + i, 3 + j] -= (
+                total[0, 3 + i] * gain[0, j] + total[1, 3 + i] * gain[1, j] + total[2, 3 + i] * gain[2, j]
+            )
+    _inverse_3x3_symmetric(total, 3, t_inverse)
+    # S^-1 of four columns, in place in total[:, 0:4] (A, B no longer needed): P_f's gravity columns, d
+    for c in range(4):
+        for i in range(6):
+            if c < 3:
+                total[i, c] = pf[i, c]
+            else:
+                total[i, 3] = (x_b[0, 0, i] if i < 3 else -x_b[0, 0, i]) - x_f[k, 0, i]
+    for c in range(4):
+        u0, u1, u2 = total[0, c], total[1, c], total[2, c]
+        v0 = total[3, c] - (gain[0, 0] * u0 + gain[1, 0] * u1 + gain[2, 0] * u2)
+        v1 = total[4, c] - (gain[0, 1] * u0 + gain[1, 1] * u1 + gain[2, 1] * u2)
+        v2 = total[5, c] - (gain[0, 2] * u0 + gain[1, 2] * u1 + gain[2, 2] * u2)
+        z0 = t_inverse[0, 0] * v0 + t_inverse[0, 1] * v1 + t_inverse[0, 2] * v2
+        z1 = t_inverse[1, 0] * v0 + t_inverse[1, 1] * v1 + t_inverse[1, 2] * v2
+        z2 = t_inverse[2, 0] * v0 + t_inverse[2, 1] * v1 + t_inverse[2, 2] * v2
+        for i in range(3):
+            total[i, c] = (
+                a_inverse[i, 0] * u0
+                + a_inverse[i, 1] * u1
+                + a_inverse[i, 2] * u2
+                - (gain[i, 0] * z0 + gain[i, 1] * z1 + gain[i, 2] * z2)
+            )
+        total[3, c], total[4, c], total[5, c] = z0, z1, z2
+    for i in range(6):
+        value = x_f[k, 0, i]
+        for j in range(6):
+            value += pf[i, j] * total[j, 3]
+        x[0, 0, i] = value
+    for i in range(3):
+        for j in range(i, 3):
+            value = pf[i, j]
+            for m in range(6):
+                value -= pf[m, i] * total[m, j]
+            cov[0, 0, i, j] = value
+            cov[0, 0, j, i] = value
 
 
 # One forward and one backward loop per mode, each calling that mode's compiled functions by name:
@@ -259,12 +344,15 @@ def _backward_batista(
 ):
     s, w, q, f, q_read = state[0], scratch[0], p[0], fused[0], p_read[0]
     x_b, p_b, x, cov = np.empty_like(x_f[:1]), np.empty_like(p_f[:1]), np.empty_like(x_f[:1]), np.zeros_like(p_f[:1])
-    factor, work, vector = np.empty((sign.shape[0], sign.shape[0])), np.empty_like(p_f[0, 0]), np.empty(sign.shape[0])
+    total, gain, inverses = np.empty((6, 6)), np.empty((3, 3)), np.empty((2, 3, 3))
     for j in range(rows.shape[0]):
         k, t_k, gyro_k, accel_k = _reversed_sample(t, gyro, accel, rows, j, q.gyro_ending)
         batista.step(s, w, q, t_k, gyro_k, accel_k)
-        _save_batista(s, x_b, p_b, 0)
-        _combine(s.initialized, x_f, p_f, k, x_b, p_b, sign, False, 6, 3, x, cov, factor, work, vector)
+        if s.initialized:
+            _save_batista(s, x_b, p_b, 0)
+            _fuse_gravity_bias(x_f, p_f, k, x_b, p_b, x, cov, total, gain, inverses)
+        else:
+            x[0], cov[0] = x_f[k], p_f[k]
         _load_batista(x, cov, 0, f)
         batista.read(f, q_read, out_rp[k], out_q[k], out_b[k], out_cov[k])
 
