@@ -313,6 +313,10 @@ INPUT_STATE_FIELDS = [
     ("a_lowpass_rate", np.float64, 3),  # m/s^3, a second-order low-pass's derivative (inertial frame), body axes (FLU)
     ("lowpass_elapsed", np.float64),  # s since the first sample, for the low-pass's start (mean)
     ("disturbance", np.float64),  # m^2/s^4: mean square of the accelerometer's innovation (disturbance_factor)
+    # (dt, T, 1 - exp(-dt / T)) of the last interval, for `first_order_weight`: the accelerometer
+    # low-pass's (T = accel_lowpass_time) and the disturbance average's (T = accel_disturbance_time)
+    ("lowpass_weight", np.float64, 3),
+    ("disturbance_weight", np.float64, 3),
 ]
 # What every mode's scratch record holds: this step's inputs (recomputed from the state each step).
 INPUT_SCRATCH_FIELDS = [
@@ -444,6 +448,17 @@ def prepare_inputs(state, scratch, p, t, gyro, accel):
     return status, dt
 
 
+@inline
+def first_order_weight(kept, dt, time_constant):
+    """1 - exp(-dt / time_constant): the weight of a new sample in a first-order low-pass over an
+    interval dt (its exact discretization, rate independent). `kept` = (dt, time_constant, weight) of
+    the last call (a state field): a run of equal intervals (an IMU's fixed rate) calls exp once, and
+    the weight is the same number either way."""
+    if kept[0] != dt or kept[1] != time_constant:
+        kept[0], kept[1], kept[2] = dt, time_constant, 1.0 - math.exp(-dt / time_constant)
+    return kept[2]
+
+
 @njit
 def saturation_variance(p, dt):
     """Variance (rad^2) added to each tilt angle for a saturated gyro sample (status.py): the body
@@ -474,7 +489,8 @@ def disturbance_factor(state, p, dt, accel, direction, magnitude):
     r1 = accel[1] - magnitude * direction[1]
     r2 = accel[2] - magnitude * direction[2]
     squared = min(r0 * r0 + r1 * r1 + r2 * r2, 1e6)  # (1000 m/s^2)^2: finite even with accel_max_g = inf
-    state.disturbance += (1.0 - math.exp(-dt / p.accel_disturbance_time)) * (squared - state.disturbance)
+    weight = first_order_weight(state.disturbance_weight, dt, p.accel_disturbance_time)
+    state.disturbance += weight * (squared - state.disturbance)
     return 1.0 + state.disturbance / (scale * scale)
 
 
@@ -552,7 +568,7 @@ def lowpass_accel(state, scratch, p, rate, dt):
         else:
             weight = dt / state.lowpass_elapsed
             if not second_order:
-                weight = max(weight, 1.0 - math.exp(-dt / time_constant))
+                weight = max(weight, first_order_weight(state.lowpass_weight, dt, time_constant))
             for i in range(3):
                 lowpass[i] += weight * (a_now[i] - lowpass[i])
     for i in range(3):
