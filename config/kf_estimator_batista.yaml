@@ -19,10 +19,15 @@ kf_estimator:
     gyro_range: 34.90658503988659
     max_gap: 1.0
     batista:
-      gravity_process_noise: 0.01
+      gravity_process_noise: 0.0001
       bias_process_noise: 1.0e-06
       accel_noise: 0.1
+      scale_factor_noise: 0.008
       initial_gravity_variance: 1.0
-      initial_bias_variance: 0.01
+      initial_bias_variance: 0.1
       accel_disturbance_scale: 5.0
       accel_disturbance_time: 0.5
+      rest_bias_noise: 0.001
+      rest_gyro_threshold: 0.03490658503988659
+      rest_accel_threshold: 0.5
+      rest_time: 1.5

@@ -13,6 +13,7 @@ import pytest
 from uav_attitude_est import estimate
 from uav_attitude_est.analysis import tuning
 from uav_attitude_est.analysis.evaluation import attitude_errors, pair_by_stamp
+from uav_attitude_est.core.modes import params_class
 from uav_attitude_est.data.bags import read_imu, read_quaternions
 from uav_attitude_est.data.params_files import load_params_file
 from uav_attitude_est.data.topics import REFERENCE_TOPIC
@@ -53,12 +54,13 @@ def test_the_fit_lowers_the_error_of_a_bad_start_on_the_fitted_and_the_held_out_
     assert report["evaluations"] <= 40
     fit_row, holdout_row = report["bags"]
     assert (fit_row["role"], holdout_row["role"]) == ("fit", "holdout")
-    # measured: fitted 5.60 -> 4.06 deg, held out 5.55 -> 4.16 deg (the defaults: 4.38 and 4.27)
+    # measured: fitted 6.92 -> 3.93 deg, held out 6.60 -> 3.86 deg (the defaults: 4.30 and 4.24)
     assert fit_row["tuned"] < 0.8 * fit_row["start"]
     assert holdout_row["tuned"] < 0.85 * holdout_row["start"]
-    # the start, 1e-4, and the fit's accel_noise moved up by decades (towards trusting the gyro)
+    # the start, 1e-4, and the fit's accel_noise moved up by decades (towards trusting the gyro;
+    # measured 7.3e-3, with gravity_process_noise down from 1e-4 to 2.4e-7)
     assert report["start"]["accel_noise"] == 1e-4
-    assert report["tuned"]["accel_noise"] >= 1e-2
+    assert report["tuned"]["accel_noise"] >= 1e-3
     assert report["mean"]["fit"]["tuned"] == fit_row["tuned"]
     assert report["mean"]["holdout"]["defaults"] == holdout_row["defaults"]
 
@@ -219,7 +221,8 @@ def test_a_start_params_file_sets_the_start_and_its_other_values_are_kept(tmp_pa
     assert {"defaults", "start", "tuned"} <= set(report["bags"][0])
     values = load_params_file(out, "kf_estimator")
     assert values["frame_id"] == "map" and values["accel_lowpass_time"] == 2.0  # not fitted: as the start had them
-    assert values["batista.initial_bias_variance"] == 0.01  # not in the start file: the package default
+    default = params_class("batista").initial_bias_variance
+    assert values["batista.initial_bias_variance"] == default  # not in the start file: the package default
 
 
 @pytest.mark.core

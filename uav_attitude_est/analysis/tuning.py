@@ -78,10 +78,12 @@ def fittable(mode: str) -> tuple[str, ...]:
 
 
 def default_fitted(mode: str) -> tuple[str, ...]:
-    """What `tune` fits unless told: the mode's noise intensities, process and measurement (`*_noise`).
-    Not by default: the initial variances (`initial_*`), which only shape the first seconds, and the
-    settings of its other choices (time constants, scales), which `--params` can name."""
-    return tuple(name for name in fittable(mode) if name.endswith("_noise"))
+    """What `tune` fits unless told: the mode's noise intensities, process and measurement (`*_noise`),
+    that are always on (> 0). Not by default: the initial variances (`initial_*`), which only shape
+    the first seconds, the noises whose 0 switches a choice off (scale_factor_noise, rest_bias_noise)
+    and the settings of its other choices (time constants, scales), which `--params` can name."""
+    rules = {f.name: rule_of(f) for f in dataclasses.fields(modes.params_class(mode))}
+    return tuple(name for name in fittable(mode) if name.endswith("_noise") and rules[name].exclusive_minimum)
 
 
 def check_fitted(mode: str, names: Sequence[str]) -> tuple[str, ...]:

@@ -137,6 +137,34 @@ def accel_disturbance_time() -> Any:
     return positive("s", "time constant of the mean square D of accel_disturbance_scale (first-order low-pass)", 0.5)
 
 
+def rest_bias_noise() -> Any:
+    """The rest detector's switch and the gyro's noise as a bias measurement (`kinematics.rest_detected`)."""
+    return spec(
+        1e-3,
+        "rad^2/s",
+        "at rest (still for rest_time) the gyro reading measures its bias: the intensity of its noise "
+        "as that measurement (the zero angular rate update). 0: no rest detection (the seed's filters)",
+        minimum=0.0,
+    )
+
+
+def rest_gyro_threshold() -> Any:
+    return positive(
+        "rad/s",
+        "rest: the gyro within this of its 0.5 s low-pass, and that low-pass within this on every axis "
+        "(a larger gyro bias is learnt in motion only). Default 2 deg/s (VQF's)",
+        math.radians(2.0),
+    )
+
+
+def rest_accel_threshold() -> Any:
+    return positive("m/s^2", "rest: the accelerometer within this of its 0.5 s low-pass (VQF's 0.5)", 0.5)
+
+
+def rest_time() -> Any:
+    return positive("s", "rest: the thresholds held for this long before the gyro measures its bias (VQF's 1.5)", 1.5)
+
+
 def rule_of(f: dataclasses.Field) -> Rule:
     return f.metadata["rule"]
 

@@ -13,12 +13,18 @@ accelerometer reading, kinematics.py):
 - prediction: F = exp(A dt) = [[R, -J S(y)], [0, I]] with R = exp(-S(w) dt) and
   J = int_0^dt exp(-S(w) s) ds in closed form; x <- F x; P <- F P F^T + (F Sigma F^T + Sigma) dt / 2
   (the trapezoidal rule for the process noise integral).
+- the gyro's errors that grow with the rate (scale factor, misalignment: a relative error of the
+  rate, Groves 2013 sec. 4.4.2) turn x1 too; as white noise they add `scale_factor_noise` |w|^2
+  to Sigma's gravity block (w the bias-corrected rate): the filter trusts the gyro less while the
+  body turns fast and more while it is steady, so a slow translation is smoothed over more.
 - correction: measurement a_k with variance Theta / dt; Joseph form for the covariance, so it
   stays symmetric positive definite. Theta is adapted to linear accelerations by default:
   Theta (1 + D / s^2), D the mean square of the innovation (`kinematics.disturbance_factor`,
   `accel_disturbance_scale` s; 0 keeps Theta fixed, as in the seed).
-Both are computed by 3x3 blocks: the bias rows of F are [0, I] and C = [I, 0], so no product
-with them is ever formed, and P is symmetric, so only its upper triangle is (`_predict`, `_correct`).
+- at rest (`kinematics.rest_detected`) a second measurement: the gyro reading w = x2 + noise,
+  C = [0, I3], variance `rest_bias_noise` / dt (the zero angular rate update, `_rest_correct`).
+All are computed by 3x3 blocks: the bias rows of F are [0, I] and C = [I, 0] or [0, I], so no product
+with them is ever formed, and P is symmetric, so only its upper triangle is (`_predict`, `_update`).
 Roll and pitch are those of x1 (eq. 2); their covariance is the first-order image of P[0:3, 0:3].
 """
 
@@ -32,16 +38,31 @@ import numpy as np
 from uav_attitude_est.core import kinematics as km
 from uav_attitude_est.core.jit import inline, njit
 from uav_attitude_est.core.modes.contract import ModeSpec, NoiseStatistics
-from uav_attitude_est.core.params import CommonParams, accel_disturbance_scale, accel_disturbance_time, positive
+from uav_attitude_est.core.params import (
+    CommonParams,
+    accel_disturbance_scale,
+    accel_disturbance_time,
+    positive,
+    rest_accel_threshold,
+    rest_bias_noise,
+    rest_gyro_threshold,
+    rest_time,
+    spec,
+)
 
-# Default tuning (issue 8): with the accelerometer low-passed in an inertial frame for 1 s
-# (accel_lowpass_time), Theta = 0.1 (crossover sqrt(Sigma_g/Theta) = 0.32 rad/s; was 1.0 on the raw
-# reading), a bias random walk of 1e-6 rad^2/s^3 (was 1e-8) and P(0) of the bias 1e-2 rad^2/s^2,
-# a 6 deg/s standard deviation (was 1e-4): the best of a grid on every real recording together
-# (BENCHMARKS.md) among the settings that learn a 5 deg/s bias in hover with translational bursts
-# with a margin (test_accuracy.py: 0.70-0.81 deg from 15 s on, the goal 1 deg). Measured with a
-# 1.5 s low-pass: P(0) 1e-3 is 0.016 deg better on BROAD and misses the hover goal (1.1-1.5 deg);
-# P(0) 1e-2 is 0.03 deg better on BROAD than the 1 s default but reaches 0.95 deg in hover.
+# Default tuning (issue 8), with the accelerometer low-passed in an inertial frame for 1 s
+# (accel_lowpass_time) and Theta = 0.1: Sigma_g = 1e-4 + scale_factor_noise |w|^2 with
+# scale_factor_noise 0.008 (g^2 times a relative rate error of about 0.9 % over 1 s: scale factor,
+# misalignment and the rest of what grows with the rate), so the crossover sqrt(Sigma_g / Theta) is
+# 0.03 rad/s when still and 0.28 rad/s at 1 rad/s (before: a fixed 1e-2, 0.32 rad/s); a bias random
+# walk of 1e-6 rad^2/s^3; P(0) of the bias 0.1 rad^2/s^2, an 18 deg/s standard deviation (was 1e-2),
+# and the rest detection (rest_bias_noise 1e-3 rad^2/s). Chosen on every real recording together
+# from a grid (scale_factor_noise 0 / 0.008 / 0.03, Theta 0.1 / 0.2 / 0.4, P(0) 1e-2 / 0.1, random
+# walk 1e-6 / 3e-6), the setting whose worst ratio to VQF's error over the datasets is the lowest
+# among those that learn a 5 deg/s bias in hover with translational bursts with a 15 % margin
+# (test_accuracy.py). The same setting is chosen with any one of dfjimu, justa, px4 left out; with
+# BROAD left out another is, 1.08 times VQF's error on BROAD (the leave-one-dataset-out check,
+# BENCHMARKS.md).
 
 
 @dataclass(frozen=True)
@@ -49,7 +70,7 @@ class BatistaParams(CommonParams):
     """Batista et al. 2011, seed eqs. (26)-(30): state = [gravity in body axes, gyro bias]."""
 
     gravity_process_noise: float = positive(
-        "m^2/s^5", "Sigma[0:3,0:3] = this * I3: intensity of the model noise on the body-axes gravity vector", 1e-2
+        "m^2/s^5", "Sigma[0:3,0:3] = this * I3: intensity of the model noise on the body-axes gravity vector", 1e-4
     )
     bias_process_noise: float = positive(
         "rad^2/s^3", "Sigma[3:6,3:6] = this * I3: intensity of the gyro bias random walk", 1e-6
@@ -57,16 +78,28 @@ class BatistaParams(CommonParams):
     accel_noise: float = positive(
         "m^2/s^3", "Theta = this * I3: intensity of the accelerometer noise, linear accelerations included", 0.1
     )
+    scale_factor_noise: float = spec(
+        0.008,
+        "m^2/s^3",
+        "Sigma[0:3,0:3] grows by this times |w|^2 (w the bias-corrected rate, rad/s): the gyro's "
+        "scale-factor and misalignment errors, proportional to the rate, as white noise (g^2 times the "
+        "relative rate error's variance times its correlation time). 0: a fixed Sigma (the seed's filter)",
+        minimum=0.0,
+    )
     initial_gravity_variance: float = positive(
         "m^2/s^4", "P(0)[0:3,0:3]: variance of the first accelerometer sample", 1.0
     )
-    initial_bias_variance: float = positive("rad^2/s^2", "P(0)[3:6,3:6]: variance of the initial gyro bias", 1e-2)
+    initial_bias_variance: float = positive("rad^2/s^2", "P(0)[3:6,3:6]: variance of the initial gyro bias", 0.1)
     accel_disturbance_scale: float = accel_disturbance_scale()
     accel_disturbance_time: float = accel_disturbance_time()
+    rest_bias_noise: float = rest_bias_noise()
+    rest_gyro_threshold: float = rest_gyro_threshold()
+    rest_accel_threshold: float = rest_accel_threshold()
+    rest_time: float = rest_time()
 
 
 STATE = km.record_dtype(
-    km.INPUT_STATE_FIELDS,
+    km.INPUT_STATE_FIELDS + km.REST_STATE_FIELDS,
     [
         ("gravity", np.float64, 3),  # x1, m/s^2: body-axes gravity reaction (FLU)
         ("bias", np.float64, 3),  # x2, rad/s: gyro bias (FLU)
@@ -94,11 +127,16 @@ PARAMS = km.record_dtype(
     [
         ("gravity_process_noise", np.float64),
         ("bias_process_noise", np.float64),
+        ("scale_factor_noise", np.float64),
         ("accel_noise", np.float64),
         ("initial_gravity_variance", np.float64),
         ("initial_bias_variance", np.float64),
         ("accel_disturbance_scale", np.float64),
         ("accel_disturbance_time", np.float64),
+        ("rest_bias_noise", np.float64),
+        ("rest_gyro_threshold", np.float64),
+        ("rest_accel_threshold", np.float64),
+        ("rest_time", np.float64),
     ],
 )
 
@@ -179,7 +217,9 @@ def _predict(state, scratch, p, dt):
                 a_ij += rotation[i, k] * cov[k, j] + m[i, k] * cov[3 + k, j]
                 b_ij += rotation[i, k] * cov[k, 3 + j] + m[i, k] * cov[3 + k, 3 + j]
             fp_gg[i, j], fp_gb[i, j] = a_ij, b_ij
-    sigma_g, sigma_b, half_dt = p.gravity_process_noise, p.bias_process_noise, 0.5 * dt
+    rate = scratch.rate  # the gyro's rate-proportional errors: Sigma_g + scale_factor_noise |w|^2
+    sigma_g = p.gravity_process_noise + p.scale_factor_noise * (rate[0] ** 2 + rate[1] ** 2 + rate[2] ** 2)
+    sigma_b, half_dt = p.bias_process_noise, 0.5 * dt
     for i in range(3):
         for j in range(i, 3):
             total, noise = 0.0, 2.0 * sigma_g if i == j else 0.0
@@ -194,39 +234,61 @@ def _predict(state, scratch, p, dt):
 
 
 @njit
-def _correct(state, scratch, p, dt):
-    """y = a_k (or its low-pass, `a_measured`), C = [I3, 0], measurement variance Theta / dt:
-    K = P- C^T (P-_gg + Theta / dt)^-1 and the Joseph form
-    P = (I - K C) P- (I - K C)^T + (Theta / dt) K K^T (symmetric positive definite whatever the
-    rounding), with (I - K C) P- = P- - K P-[0:3, :]; only the upper triangle is computed, then mirrored."""
+def _update(state, scratch, first, r0, r1, r2, variance):
+    """The Kalman update by a measurement of one 3-block of the state, C = [I3, 0] (first = 0: x1) or
+    [0, I3] (first = 3: x2), innovation (r0, r1, r2), variance `variance` I3:
+    K = P- C^T (C P- C^T + variance I)^-1 and the Joseph form
+    P = (I - K C) P- (I - K C)^T + variance K K^T (symmetric positive definite whatever the
+    rounding), with (I - K C) P- = P- - K (C P-); only the upper triangle is computed, then mirrored."""
     cov, gain, inverse, joseph = state.cov, scratch.gain, scratch.inverse, scratch.joseph
-    measurement_variance = p.accel_noise * km.disturbance_factor(state, p, dt, scratch.a_now, state.gravity, 1.0) / dt
     innovation_cov = scratch.fp_gg  # F P is no longer needed
     for i in range(3):
         for j in range(3):
-            innovation_cov[i, j] = cov[i, j] + (measurement_variance if i == j else 0.0)
+            innovation_cov[i, j] = cov[first + i, first + j] + (variance if i == j else 0.0)
     _inverse_3x3_into(innovation_cov, inverse)
-    for i in range(6):  # K = P-[:, 0:3] S^-1
+    for i in range(6):  # K = P- C^T S^-1
         for j in range(3):
-            gain[i, j] = cov[i, 0] * inverse[0, j] + cov[i, 1] * inverse[1, j] + cov[i, 2] * inverse[2, j]
-    a_measured, gravity, bias = scratch.a_measured, state.gravity, state.bias
-    r0, r1, r2 = a_measured[0] - gravity[0], a_measured[1] - gravity[1], a_measured[2] - gravity[2]
+            gain[i, j] = (
+                cov[i, first] * inverse[0, j] + cov[i, first + 1] * inverse[1, j] + cov[i, first + 2] * inverse[2, j]
+            )
+    gravity, bias = state.gravity, state.bias
     for i in range(3):
         gravity[i] += gain[i, 0] * r0 + gain[i, 1] * r1 + gain[i, 2] * r2
         bias[i] += gain[3 + i, 0] * r0 + gain[3 + i, 1] * r1 + gain[3 + i, 2] * r2
-    for i in range(6):  # (I - K C) P- = P- - K P-[0:3, :]
+    for i in range(6):  # (I - K C) P- = P- - K P-[first:first+3, :]
         for j in range(6):
-            joseph[i, j] = cov[i, j] - (gain[i, 0] * cov[0, j] + gain[i, 1] * cov[1, j] + gain[i, 2] * cov[2, j])
-    for i in range(6):  # ((I - K C) P-) (I - K C)^T = joseph - joseph[:, 0:3] K^T, plus (Theta/dt) K K^T
-        for j in range(i, 6):
-            value = joseph[i, j] - (joseph[i, 0] * gain[j, 0] + joseph[i, 1] * gain[j, 1] + joseph[i, 2] * gain[j, 2])
-            value += measurement_variance * (
-                gain[i, 0] * gain[j, 0] + gain[i, 1] * gain[j, 1] + gain[i, 2] * gain[j, 2]
+            joseph[i, j] = cov[i, j] - (
+                gain[i, 0] * cov[first, j] + gain[i, 1] * cov[first + 1, j] + gain[i, 2] * cov[first + 2, j]
             )
+    for i in range(6):  # ((I - K C) P-) (I - K C)^T = joseph - joseph C^T K^T, plus variance K K^T
+        for j in range(i, 6):
+            value = joseph[i, j] - (
+                joseph[i, first] * gain[j, 0] + joseph[i, first + 1] * gain[j, 1] + joseph[i, first + 2] * gain[j, 2]
+            )
+            value += variance * (gain[i, 0] * gain[j, 0] + gain[i, 1] * gain[j, 1] + gain[i, 2] * gain[j, 2])
             cov[i, j] = value
     for i in range(6):
         for j in range(i):
             cov[i, j] = cov[j, i]
+
+
+@njit
+def _correct(state, scratch, p, dt):
+    """y = a_k (or its low-pass, `a_measured`) = x1 + noise, C = [I3, 0], variance Theta / dt (Theta
+    adapted, `kinematics.disturbance_factor`)."""
+    variance = p.accel_noise * km.disturbance_factor(state, p, dt, scratch.a_now, state.gravity, 1.0) / dt
+    y, g = scratch.a_measured, state.gravity
+    _update(state, scratch, 0, y[0] - g[0], y[1] - g[1], y[2] - g[2], variance)
+
+
+@njit
+def _rest_correct(state, scratch, p, dt):
+    """At rest (`kinematics.rest_detected`) the gyro measures its bias: y = w = x2 + noise, C = [0, I3],
+    variance rest_bias_noise / dt: the zero angular rate update of inertial navigation (Groves,
+    Principles of GNSS, Inertial, and Multisensor Integrated Navigation Systems, 2nd ed. 2013,
+    sec. 15.3.3)."""
+    w, b = scratch.w_mean, state.bias
+    _update(state, scratch, 3, w[0] - b[0], w[1] - b[1], w[2] - b[2], p.rest_bias_noise / dt)
 
 
 @njit
@@ -245,6 +307,8 @@ def _reinitialise(state, scratch, p):
 def step(state, scratch, p, t, gyro, accel):
     """One sample; returns its SampleStatus code (core/status.py; negative: refused, state unchanged)."""
     status, dt = km.prepare_inputs(state, scratch, p, t, gyro, accel)
+    if status == km.STARTED or status == km.REINITIALISED:
+        km.start_rest_detection(state, scratch)
     if status == km.STARTED:
         _start(state, scratch, p)
     elif status == km.REINITIALISED:
@@ -258,6 +322,8 @@ def step(state, scratch, p, t, gyro, accel):
         # otherwise the correction is skipped (status.py) and P- stays the covariance
         if status == km.UPDATED:
             _correct(state, scratch, p, dt)
+        if km.rest_detected(state, scratch, p, status, dt):
+            _rest_correct(state, scratch, p, dt)
         elif status == km.GYRO_SATURATED:  # x1 turned by an unknown angle more: |x1|^2 times its variance
             squared_norm = state.gravity[0] ** 2 + state.gravity[1] ** 2 + state.gravity[2] ** 2
             for i in range(3):
@@ -343,6 +409,9 @@ SPEC = ModeSpec(
     bias_axes="xyz",
     colour="tab:green",
     seed_filter=(
+        ("gravity_process_noise", 1e-2),
+        ("scale_factor_noise", 0.0),
+        ("rest_bias_noise", 0.0),
         ("accel_noise", 1.0),
         ("bias_process_noise", 1e-8),
         ("initial_bias_variance", 1e-4),
