@@ -592,12 +592,13 @@ REST_STATE_FIELDS = [
     ("rest_gyro", np.float64, 3),  # rad/s, gyro low-passed in body axes (FLU)
     ("rest_accel", np.float64, 3),  # m/s^2, accelerometer low-passed in body axes (FLU)
     ("rest_elapsed", np.float64),  # s the body has been still (0: moving)
+    ("rest_weight", np.float64, 3),  # (dt, time constant, weight) of the low-passes (first_order_weight)
 ]
 # Time constant (s) of the rest detector's low-passes: VQF's `restFilterTau` (Laidig & Seel 2023, sec. 3.4).
 _REST_FILTER_TIME = 0.5
 
 
-@njit
+@inline
 def start_rest_detection(state, scratch):
     """The rest detector's low-passes start from this sample; the body is not yet known to be still."""
     for i in range(3):
@@ -605,7 +606,7 @@ def start_rest_detection(state, scratch):
     state.rest_elapsed = 0.0
 
 
-@njit
+@inline
 def rest_detected(state, scratch, p, status, dt):
     """Whether the body has been still for at least `rest_time`: the gyro's bias is then what it reads.
 
@@ -618,7 +619,7 @@ def rest_detected(state, scratch, p, status, dt):
     """
     if p.rest_bias_noise <= 0.0:
         return False
-    weight = 1.0 - math.exp(-dt / _REST_FILTER_TIME)
+    weight = first_order_weight(state.rest_weight, dt, _REST_FILTER_TIME)
     gyro_deviation = accel_deviation = 0.0
     steady = True
     for i in range(3):

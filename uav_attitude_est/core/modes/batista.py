@@ -233,7 +233,7 @@ def _predict(state, scratch, p, dt):
         cov[3 + i, 3 + i] += dt * sigma_b
 
 
-@njit
+@inline
 def _update(state, scratch, first, r0, r1, r2, variance):
     """The Kalman update by a measurement of one 3-block of the state, C = [I3, 0] (first = 0: x1) or
     [0, I3] (first = 3: x2), innovation (r0, r1, r2), variance `variance` I3:
@@ -272,7 +272,7 @@ def _update(state, scratch, first, r0, r1, r2, variance):
             cov[i, j] = cov[j, i]
 
 
-@njit
+@inline
 def _correct(state, scratch, p, dt):
     """y = a_k (or its low-pass, `a_measured`) = x1 + noise, C = [I3, 0], variance Theta / dt (Theta
     adapted, `kinematics.disturbance_factor`)."""
@@ -281,7 +281,7 @@ def _correct(state, scratch, p, dt):
     _update(state, scratch, 0, y[0] - g[0], y[1] - g[1], y[2] - g[2], variance)
 
 
-@njit
+@inline
 def _rest_correct(state, scratch, p, dt):
     """At rest (`kinematics.rest_detected`) the gyro measures its bias: y = w = x2 + noise, C = [0, I3],
     variance rest_bias_noise / dt: the zero angular rate update of inertial navigation (Groves,
