@@ -204,22 +204,46 @@ def flu_up_direction(roll, pitch, out):
 
 
 # A mode whose estimate is roll and pitch keeps the sines and cosines of their halves beside them
-# (state fields, `ANGLE_HALVES_FIELDS`): computed once per corrected estimate, they give the next
+# (state fields, `ANGLE_HALVES_FIELDS`): kept for each corrected estimate, they give the next
 # prediction's 'up' direction and the output quaternion, which would otherwise take two trig calls each.
 ANGLE_HALVES_FIELDS = [
     ("halves", np.float64, 4),  # sin(roll/2), cos(roll/2), sin(pitch/2), cos(pitch/2) of `halves_of`
-    ("halves_of", np.float64, 2),  # rad, the roll and pitch they were computed from
+    ("halves_of", np.float64, 2),  # rad, the roll and pitch they belong to
+    ("halves_turns", np.int64),  # how many times in a row `keep_angle_halves` turned them
 ]
+# `keep_angle_halves` turns the kept halves at most this many times in a row, then takes sin and cos
+# again: each turn rounds by an ulp or two, which so adds up to a few 1e-14 at most, not over a recording.
+_HALVES_TURNS = 1000
 
 
-@njit
+@inline
+def _turn_halves(halves, i, change):
+    """(sin, cos) of an angle in halves[i], halves[i + 1] -> those of the angle + `change` (angle
+    addition; sin and cos of the small change by their series)."""
+    c2 = change * change
+    sine, cosine = change * _sinc_series(c2), 1.0 - c2 * _cosc_series(c2)
+    s, c = halves[i], halves[i + 1]
+    halves[i], halves[i + 1] = s * cosine + c * sine, c * cosine - s * sine
+
+
+@inline
 def keep_angle_halves(state):
-    """Compute and keep the halves' sines and cosines of `state.roll_pitch` (`ANGLE_HALVES_FIELDS`)."""
-    roll_pitch, halves = state.roll_pitch, state.halves
-    half_roll, half_pitch = 0.5 * roll_pitch[0], 0.5 * roll_pitch[1]
-    halves[0], halves[1] = math.sin(half_roll), math.cos(half_roll)
-    halves[2], halves[3] = math.sin(half_pitch), math.cos(half_pitch)
-    state.halves_of[0], state.halves_of[1] = roll_pitch[0], roll_pitch[1]
+    """Keep the halves' sines and cosines of `state.roll_pitch` (`ANGLE_HALVES_FIELDS`): the kept ones
+    turned by half of each angle's change when both are below 0.2 rad (the usual sample: no trig
+    call); else, and after `_HALVES_TURNS` turns in a row, sin and cos of the halves."""
+    roll_pitch, halves, kept = state.roll_pitch, state.halves, state.halves_of
+    half_change_roll, half_change_pitch = 0.5 * (roll_pitch[0] - kept[0]), 0.5 * (roll_pitch[1] - kept[1])
+    small = abs(half_change_roll) < _SMALL_ANGLE and abs(half_change_pitch) < _SMALL_ANGLE
+    if small and halves[1] > 0.0 and state.halves_turns < _HALVES_TURNS:  # (a zeroed record keeps none)
+        _turn_halves(halves, 0, half_change_roll)
+        _turn_halves(halves, 2, half_change_pitch)
+        state.halves_turns += 1
+    else:
+        half_roll, half_pitch = 0.5 * roll_pitch[0], 0.5 * roll_pitch[1]
+        halves[0], halves[1] = math.sin(half_roll), math.cos(half_roll)
+        halves[2], halves[3] = math.sin(half_pitch), math.cos(half_pitch)
+        state.halves_turns = 0
+    kept[0], kept[1] = roll_pitch[0], roll_pitch[1]
 
 
 @njit
