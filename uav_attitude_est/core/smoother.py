@@ -96,8 +96,7 @@ def _save_batista(s, x, cov, k):
 def _load_batista(x, cov, k, s):
     for i in range(3):
         s.gravity[i], s.bias[i] = x[k, 0, i], x[k, 0, 3 + i]
-    for i in range(6):
-        for j in range(6):
+        for j in range(3):  # `read` uses the gravity block only
             s.cov[i, j] = cov[k, 0, i, j]
 
 
@@ -177,7 +176,7 @@ def _inverse_3x3_symmetric(m, offset, inverse):
 
 
 @inline
-def _fuse_gravity_bias(x_f, p_f, k, x_b, p_b, x, cov, total, gain, inverses):
+def _fuse_gravity_bias(x_f, p_f, k, backward, x, cov, total, gain, inverses):
     """`_fuse` for batista's one 6-component block, (gravity, bias), by 3 x 3 blocks: with
     S = P_f + P_b = [[A, B], [B^T, C]] (the backward bias negated: B's sign flips),
     G = A^-1 B and the Schur complement T = C - B^T G,
@@ -188,8 +187,9 @@ def _fuse_gravity_bias(x_f, p_f, k, x_b, p_b, x, cov, total, gain, inverses):
     gravity block P_f,gg - P_f[:, :3]^T S^-1 P_f[:, :3] (what `read` uses). Two divisions (the
     adjugates of A and T), no square root: the products are independent, where the Cholesky
     factor's rows wait for each other (0.085 against 0.13 us a fusion in a scratch benchmark).
-    `total`: (6, 6), `gain`: (3, 3), `inverses`: (2, 3, 3) scratch; x (1, 1, 6), cov (1, 1, 6, 6)."""
-    pf, pb = p_f[k, 0], p_b[0, 0]
+    `backward`: the backward filter's state record (its gravity, bias, cov); `total`: (6, 6), `gain`:
+    (3, 3), `inverses`: (2, 3, 3) scratch; x (1, 1, 6), cov (1, 1, 6, 6)."""
+    pf, pb = p_f[k, 0], backward.cov
     a_inverse, t_inverse = inverses[0], inverses[1]
     for i in range(6):
         for j in range(i, 6):
@@ -214,7 +214,7 @@ def _fuse_gravity_bias(x_f, p_f, k, x_b, p_b, x, cov, total, gain, inverses):
             if c < 3:
                 total[i, c] = pf[i, c]
             else:
-                total[i, 3] = (x_b[0, 0, i] if i < 3 else -x_b[0, 0, i]) - x_f[k, 0, i]
+                total[i, 3] = (backward.gravity[i] if i < 3 else -backward.bias[i - 3]) - x_f[k, 0, i]
     for c in range(4):
         u0, u1, u2 = total[0, c], total[1, c], total[2, c]
         v0 = total[3, c] - (gain[0, 0] * u0 + gain[1, 0] * u1 + gain[2, 0] * u2)
@@ -343,14 +343,13 @@ def _backward_batista(
     state, scratch, p, t, gyro, accel, rows, x_f, p_f, sign, fused, p_read, out_rp, out_q, out_b, out_cov
 ):
     s, w, q, f, q_read = state[0], scratch[0], p[0], fused[0], p_read[0]
-    x_b, p_b, x, cov = np.empty_like(x_f[:1]), np.empty_like(p_f[:1]), np.empty_like(x_f[:1]), np.zeros_like(p_f[:1])
+    x, cov = np.empty_like(x_f[:1]), np.zeros_like(p_f[:1])
     total, gain, inverses = np.empty((6, 6)), np.empty((3, 3)), np.empty((2, 3, 3))
     for j in range(rows.shape[0]):
         k, t_k, gyro_k, accel_k = _reversed_sample(t, gyro, accel, rows, j, q.gyro_ending)
         batista.step(s, w, q, t_k, gyro_k, accel_k)
         if s.initialized:
-            _save_batista(s, x_b, p_b, 0)
-            _fuse_gravity_bias(x_f, p_f, k, x_b, p_b, x, cov, total, gain, inverses)
+            _fuse_gravity_bias(x_f, p_f, k, s, x, cov, total, gain, inverses)
         else:
             x[0], cov[0] = x_f[k], p_f[k]
         _load_batista(x, cov, 0, f)
