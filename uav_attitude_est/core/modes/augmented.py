@@ -119,8 +119,9 @@ def _correct(state, scratch, p, dt, predicted, innovations):
     for axis in range(2):
         c = state.cov[axis]
         p00, p01, p11 = c[0, 0], c[0, 1], c[1, 1]
-        innovation_variance = p00 + factor * p.measurement_noise[axis] / dt
-        gain_angle, gain_bias = p00 / innovation_variance, p01 / innovation_variance
+        # K = [p00, p01] / S, S = p00 + R' / dt, by one division: dt / (S dt)
+        inverse = dt / (p00 * dt + factor * p.measurement_noise[axis])
+        gain_angle, gain_bias = p00 * inverse, p01 * inverse
         innovation = innovations[axis]
         state.roll_pitch[axis] = predicted[axis] + gain_angle * innovation
         state.bias[axis] += gain_bias * innovation

@@ -117,7 +117,7 @@ def _correct(state, scratch, p, dt, predicted, innovation):
     factor = km.disturbance_factor(state, p, dt, scratch.a_now, scratch.up, p.gravity)
     for axis in range(2):
         variance = state.cov[axis, axis]
-        gain = variance / (variance + factor * p.measurement_noise[axis] / dt)
+        gain = variance * dt / (variance * dt + factor * p.measurement_noise[axis])  # one division, not two
         state.roll_pitch[axis] = predicted[axis] + gain * innovation[axis]
         state.cov[axis, axis] = (1.0 - gain) * variance
     state.roll_pitch[0] = km.wrap_angle(state.roll_pitch[0])
