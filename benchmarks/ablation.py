@@ -10,6 +10,9 @@ on, the package defaults (every choice on), and the defaults with one choice off
   the mean of the samples so far: the start from the first samples) against the raw reading;
 - `accel_disturbance_scale`: the accelerometer's noise adapted to the mean square of its
   innovation against a fixed noise;
+- `scale_factor_noise` (batista): the gyro's rate-proportional errors as process noise against none
+  (its fixed part stays the default's);
+- `rest_bias_noise` (batista): rest detection and the zero angular rate update against none;
 - noise defaults: the mode's new noise and initial-bias values against its former ones.
 """
 
@@ -27,7 +30,13 @@ from uav_attitude_est.core.modes import seed_filter_params
 from uav_attitude_est.core.params import SEED_FILTER_COMMON
 
 # choices that are one parameter each; "noise defaults" is the rest of a mode's seed_filter values
-PARAMETER_CHOICES = ("gyro_interval", "accel_lowpass_time", "accel_disturbance_scale")
+PARAMETER_CHOICES = (
+    "gyro_interval",
+    "accel_lowpass_time",
+    "accel_disturbance_scale",
+    "scale_factor_noise",
+    "rest_bias_noise",
+)
 
 
 def _choices(mode: str) -> list[str]:

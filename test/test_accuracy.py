@@ -11,37 +11,10 @@ from uav_attitude_est import MODES, estimate
 from uav_attitude_est.core.inclinometer import roll_pitch_from_accel
 from uav_attitude_est.core.modes import seed_filter_params
 from uav_attitude_est.core.rotations import inclination_error, tilt_quaternion
-from uav_attitude_est.sim.experiments import SENSORS_C
+from uav_attitude_est.sim.hover import GRAVITY, RATE, hover_with_bursts
 from uav_attitude_est.sim.rotating_body import rotating_body
 
 pytestmark = pytest.mark.core
-
-GRAVITY = 9.80665
-RATE = 100.0  # Hz
-
-
-def hover_with_bursts(gyro_bias, seed: int, duration: float = 60.0, burst: float = 1.0):
-    """Hover (FLU IMU): a slow 3 deg tilt oscillation, yawing at 0.2 rad/s; every 6 s a horizontal
-    translational burst (1 s at `burst` m/s^2, 1 s at -burst, attitude unchanged: the worst case for
-    an accelerometer, whose angle is then off by about 6 deg); the seed's Experiment C sensor noise
-    (hover, section 1.3) and a constant gyro bias. The gyro outputs the mean rate over the interval
-    ending at each stamp, as MEMS IMUs do. Returns t, gyro, accel, true IMU-to-world quaternions."""
-    t = np.arange(int(duration * RATE)) / RATE
-    roll = math.radians(3.0) * np.sin(2 * np.pi * t / 7.0)
-    pitch = math.radians(3.0) * np.sin(2 * np.pi * t / 11.0 + 1.0)
-    attitude = Rotation.from_euler("ZYX", np.stack([0.2 * t, pitch, roll], axis=-1))
-    mean_rate = (attitude[:-1].inv() * attitude[1:]).as_rotvec() * RATE
-    omega = np.vstack([mean_rate[:1], mean_rate])
-    phase, burst_index = t % 6.0, np.floor(t / 6.0)
-    direction = np.stack([np.cos(1.3 * burst_index), np.sin(1.3 * burst_index), np.zeros_like(t)], axis=-1)
-    push = np.where((phase >= 2.0) & (phase < 3.0), burst, np.where((phase >= 3.0) & (phase < 4.0), -burst, 0.0))
-    linear_acceleration = direction * push[:, None]
-    sensors = SENSORS_C.in_frame("flu")
-    rng = np.random.default_rng(seed)
-    gyro = omega + np.asarray(gyro_bias) + rng.multivariate_normal(np.zeros(3), np.asarray(sensors.gyro_cov), len(t))
-    accel = attitude.inv().apply(linear_acceleration + [0.0, 0.0, GRAVITY])
-    accel += rng.multivariate_normal(np.zeros(3), np.asarray(sensors.accel_cov), len(t))
-    return t, gyro, accel, attitude.as_quat()
 
 
 def _rms_deg(error, where):
