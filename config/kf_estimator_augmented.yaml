@@ -19,10 +19,11 @@ kf_estimator:
     gyro_range: 34.90658503988659
     max_gap: 1.0
     augmented:
-      angle_process_noise: [0.0001, 0.0001]
+      angle_process_noise: [3.0e-05, 3.0e-05]
       measurement_noise: [0.0003, 0.0003]
       initial_angle_variance: 0.1
       accel_disturbance_scale: 5.0
       accel_disturbance_time: 0.5
+      scale_factor_noise: 3.0e-05
       bias_process_noise: [1.0e-08, 1.0e-08]
       initial_bias_variance: 0.0001

@@ -24,3 +24,4 @@ kf_estimator:
       initial_angle_variance: 0.1
       accel_disturbance_scale: 5.0
       accel_disturbance_time: 0.5
+      scale_factor_noise: 3.0e-05

@@ -157,8 +157,10 @@ def test_estimates_are_causal_changing_the_future_leaves_the_past_unchanged(mode
 def test_the_accelerometer_is_trusted_less_during_strong_linear_accelerations(mode):
     # accel_disturbance_scale (the accelerometer's noise adapted to its innovation's mean square): in
     # hover with bursts of 4 m/s^2 (a 24 deg error of the accelerometer's angle), no gyro bias, the
-    # error from 15 s on is 0.87-0.92 of the fixed-noise filter's for every mode (seeds 0-2; batista
-    # 0.91-0.92: 1.55-1.73 deg against 1.71-1.89). The bound leaves at least 0.01 of that. At the 1 m/s^2 of the bias
+    # error from 15 s on is 0.87-0.96 of the fixed-noise filter's for every mode (seeds 0-2; scalar
+    # 0.88-0.89; batista 0.91-0.92: 1.55-1.73 deg against 1.71-1.89; augmented 0.93-0.96: 1.78-2.10
+    # against 1.90-2.20, less than with its former fixed Q of 1e-4, 0.87-0.89 of 2.11-2.29 against
+    # 2.41-2.58, since its smaller Q already trusts the accelerometer less). The bound: 0.97. At the 1 m/s^2 of the bias
     # test above, D stays far below s^2 and the errors move by less than 0.05 deg.
     for seed in (0, 1):
         t, gyro, accel, truth = hover_with_bursts(np.zeros(3), seed, burst=4.0)
@@ -167,4 +169,4 @@ def test_the_accelerometer_is_trusted_less_during_strong_linear_accelerations(mo
             _rms_deg(inclination_error(estimate(t, gyro, accel, mode=mode, **values).quaternion, truth), after_15_s)
             for values in ({}, {"accel_disturbance_scale": 0.0})
         ]
-        assert errors[0] < 0.93 * errors[1], (seed, errors)
+        assert errors[0] < 0.97 * errors[1], (seed, errors)

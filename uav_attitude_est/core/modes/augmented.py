@@ -11,7 +11,9 @@ Sampled form (per sample, dt from the stamps):
 - prediction: the mean gyro rate minus the bias estimate turns the body-axes 'up' direction
   (kinematics.py; the seed's `angle += (w_m - b) dt` near hover); the covariance uses the
   exact transition F = [[1, -dt], [0, 1]] and the exact process noise of the white-noise model
-      Qd = [[q_angle dt + q_bias dt^3/3, -q_bias dt^2/2], [-q_bias dt^2/2, q_bias dt]].
+      Qd = [[q_angle dt + q_bias dt^3/3, -q_bias dt^2/2], [-q_bias dt^2/2, q_bias dt]],
+  q_angle = angle_process_noise + scale_factor_noise |w|^2 (the gyro's rate-proportional errors,
+  scalar.py).
 - correction: H = [1, 0], measurement variance R / dt, roll innovation wrapped to [-pi, pi).
 """
 
@@ -38,6 +40,15 @@ class AugmentedParams(scalar.ScalarParams):
     # 1e-2 (0.03 deg better on the recordings) a restart in motion takes more than 5 s to settle
     # (test_bad_samples: 1.3 deg mean 5-20 s after it, against 0.18 deg), the per-axis model
     # mistaking the turning for bias.
+    # Q = 3e-5 (was 1e-4) with Q's part that grows with the rate, scale_factor_noise 3e-5 s: of Q 1e-4 /
+    # 3e-5 / 1e-5 / 3e-6 with it 1e-5 to 2e-4, on every recording together, better than before on all
+    # four datasets (BENCHMARKS.md).
+    angle_process_noise: tuple[float, float] = positive(
+        "rad^2/s",
+        "Q (Q[0,0] in augmented): intensity of the gyro angle random walk, [roll, pitch]",
+        (3e-5, 3e-5),
+        length=2,
+    )
     measurement_noise: tuple[float, float] = positive(
         "rad^2*s", "R: intensity of the inclinometer angle noise, [roll, pitch]", (3e-4, 3e-4), length=2
     )
@@ -67,6 +78,7 @@ PARAMS = km.record_dtype(
         ("initial_bias_variance", np.float64),
         ("accel_disturbance_scale", np.float64),
         ("accel_disturbance_time", np.float64),
+        ("scale_factor_noise", np.float64),
     ],
 )
 
@@ -100,9 +112,11 @@ def _predict(state, scratch, p, dt):
     rate[2] = scratch.w_mean[2] - p.gyro_bias[2]
     trig = km.flu_up_from_halves(km.angle_halves(state), up)
     km.rotate_gravity(rate, dt, up, up)
+    # the gyro's rate-proportional errors (scale_factor_noise): q_angle + scale_factor_noise |w|^2
+    extra = p.scale_factor_noise * (rate[0] * rate[0] + rate[1] * rate[1] + rate[2] * rate[2])
     for axis in range(2):
         c = state.cov[axis]
-        q_angle, q_bias = p.angle_process_noise[axis], p.bias_process_noise[axis]
+        q_angle, q_bias = p.angle_process_noise[axis] + extra, p.bias_process_noise[axis]
         p00 = c[0, 0] - 2.0 * dt * c[0, 1] + dt * dt * c[1, 1] + q_angle * dt + q_bias * dt**3 / 3.0
         p01 = c[0, 1] - dt * c[1, 1] - q_bias * dt * dt / 2.0
         p11 = c[1, 1] + q_bias * dt
@@ -239,5 +253,10 @@ SPEC = ModeSpec(
     colour="tab:orange",
     complementary_pair=ComplementaryPair("(18)", "14", _complementary_pair),
     sweep=Sweep("R, with Q fixed", "18-19, 24-25", _r_variants),
-    seed_filter=(("measurement_noise", (1e-3, 1e-3)), ("accel_disturbance_scale", 0.0)),
+    seed_filter=(
+        ("angle_process_noise", (1e-4, 1e-4)),
+        ("measurement_noise", (1e-3, 1e-3)),
+        ("accel_disturbance_scale", 0.0),
+        ("scale_factor_noise", 0.0),
+    ),
 )

@@ -26,12 +26,14 @@ import numpy as np
 from uav_attitude_est.core import kinematics as km
 from uav_attitude_est.core.jit import inline, njit
 from uav_attitude_est.core.modes.contract import ComplementaryPair, ModeSpec, NoiseStatistics, Sweep
-from uav_attitude_est.core.params import CommonParams, accel_disturbance_scale, accel_disturbance_time, positive
+from uav_attitude_est.core.params import CommonParams, accel_disturbance_scale, accel_disturbance_time, positive, spec
 
 # Default tuning (issue 8): the inclinometer angles of the accelerometer low-passed in an inertial
 # frame (accel_lowpass_time, 1 s), with a gyro-to-inclinometer crossover of sqrt(Q/R) = 1 rad/s:
 # the best of a grid over R and the time constant on every real recording together
-# (BENCHMARKS.md; before: R = 1e-3 on the raw reading, crossover 0.32 rad/s).
+# (BENCHMARKS.md; before: R = 1e-3 on the raw reading, crossover 0.32 rad/s). Q grows with the
+# rate by scale_factor_noise 3e-5 s (batista's 0.008 m^2/s^3 is g^2 times 8e-5 s; of 1e-5, 3e-5 and
+# 5e-5, on every recording together, 3e-5 is better than none on all four datasets, BENCHMARKS.md).
 
 
 @dataclass(frozen=True)
@@ -50,6 +52,14 @@ class ScalarParams(CommonParams):
     initial_angle_variance: float = positive("rad^2", "P(0)[0,0]: variance of the first inclinometer angle", 0.1)
     accel_disturbance_scale: float = accel_disturbance_scale()
     accel_disturbance_time: float = accel_disturbance_time()
+    scale_factor_noise: float = spec(
+        3e-5,
+        "s",
+        "Q grows by this times |w|^2 (w the bias-corrected rate, rad/s): the gyro's scale-factor and "
+        "misalignment errors, proportional to the rate, as white noise (the relative rate error's "
+        "variance times its correlation time). 0: a fixed Q (the seed's filter)",
+        minimum=0.0,
+    )
 
 
 STATE = km.record_dtype(
@@ -75,6 +85,7 @@ PARAMS = km.record_dtype(
         ("initial_angle_variance", np.float64),
         ("accel_disturbance_scale", np.float64),
         ("accel_disturbance_time", np.float64),
+        ("scale_factor_noise", np.float64),
     ],
 )
 
@@ -98,14 +109,17 @@ def _start(state, p, measured):
 
 @inline
 def _predict(state, scratch, p, dt):
-    """Turn the 'up' direction by the bias-corrected mean rate; P += Q dt. Returns the predicted angles."""
+    """Turn the 'up' direction by the bias-corrected mean rate; P += (Q + scale_factor_noise |w|^2) dt.
+    Returns the predicted angles."""
     rate, up = scratch.rate, scratch.up
     for i in range(3):
         rate[i] = scratch.w_mean[i] - p.gyro_bias[i]
     trig = km.flu_up_from_halves(km.angle_halves(state), up)
     km.rotate_gravity(rate, dt, up, up)
+    # the gyro's rate-proportional errors (scale_factor_noise): Q + scale_factor_noise |w|^2
+    extra = p.scale_factor_noise * (rate[0] * rate[0] + rate[1] * rate[1] + rate[2] * rate[2])
     for axis in range(2):
-        state.cov[axis, axis] = state.cov[axis, axis] + p.angle_process_noise[axis] * dt
+        state.cov[axis, axis] = state.cov[axis, axis] + (p.angle_process_noise[axis] + extra) * dt
     return km.flu_roll_pitch_near(up, state.roll_pitch, trig)
 
 
@@ -228,5 +242,5 @@ SPEC = ModeSpec(
     colour="tab:blue",
     complementary_pair=ComplementaryPair("(15)", "13", _complementary_pair),
     sweep=Sweep("R/Q ratios", "15-17, 22-23", _ratio_variants),
-    seed_filter=(("measurement_noise", (1e-3, 1e-3)), ("accel_disturbance_scale", 0.0)),
+    seed_filter=(("measurement_noise", (1e-3, 1e-3)), ("accel_disturbance_scale", 0.0), ("scale_factor_noise", 0.0)),
 )
