@@ -73,6 +73,18 @@ def _sinc3_series(a2):
     return _series_in_a2(_SINC3_COEFFICIENTS, a2)
 
 
+@inline
+def _rodrigues_coefficients(rate, dt):
+    """u = -rate dt and Rodrigues' sin|u|/|u|, (1 - cos|u|)/|u|^2 (series below _SMALL_ANGLE): exp(S(u))
+    = I + s S(u) + c S(u)^2."""
+    ux, uy, uz = -rate[0] * dt, -rate[1] * dt, -rate[2] * dt
+    angle = math.sqrt(ux * ux + uy * uy + uz * uz)
+    if angle < _SMALL_ANGLE:
+        a2 = angle * angle
+        return ux, uy, uz, _sinc_series(a2), _cosc_series(a2)
+    return ux, uy, uz, math.sin(angle) / angle, (1.0 - math.cos(angle)) / (angle * angle)
+
+
 @njit
 def rotate_gravity(rate, dt, v, out):
     """A world-fixed vector in body axes after turning at constant `rate` (rad/s) for `dt` s.
@@ -80,13 +92,7 @@ def rotate_gravity(rate, dt, v, out):
     Solves dv/dt = -S(rate) v (seed eq. 26, first block) exactly: v(dt) = exp(-S(rate) dt) v,
     by Rodrigues' formula. `out` may be `v`.
     """
-    ux, uy, uz = -rate[0] * dt, -rate[1] * dt, -rate[2] * dt
-    angle = math.sqrt(ux * ux + uy * uy + uz * uz)
-    if angle < _SMALL_ANGLE:
-        a2 = angle * angle
-        s, c = _sinc_series(a2), _cosc_series(a2)
-    else:
-        s, c = math.sin(angle) / angle, (1.0 - math.cos(angle)) / (angle * angle)
+    ux, uy, uz, s, c = _rodrigues_coefficients(rate, dt)
     # u x v and u x (u x v)
     cx, cy, cz = uy * v[2] - uz * v[1], uz * v[0] - ux * v[2], ux * v[1] - uy * v[0]
     ccx, ccy, ccz = uy * cz - uz * cy, uz * cx - ux * cz, ux * cy - uy * cx
@@ -521,13 +527,7 @@ def disturbance_factor(state, p, dt, accel, direction, magnitude):
 @inline
 def rotate_gravity_pair(rate, dt, v, w):
     """`rotate_gravity` of two world-fixed vectors in place, by the same rotation (computed once)."""
-    ux, uy, uz = -rate[0] * dt, -rate[1] * dt, -rate[2] * dt
-    angle = math.sqrt(ux * ux + uy * uy + uz * uz)
-    if angle < _SMALL_ANGLE:
-        a2 = angle * angle
-        s, c = _sinc_series(a2), _cosc_series(a2)
-    else:
-        s, c = math.sin(angle) / angle, (1.0 - math.cos(angle)) / (angle * angle)
+    ux, uy, uz, s, c = _rodrigues_coefficients(rate, dt)
     for x in (v, w):
         cx, cy, cz = uy * x[2] - uz * x[1], uz * x[0] - ux * x[2], ux * x[1] - uy * x[0]
         ccx, ccy, ccz = uy * cz - uz * cy, uz * cx - ux * cz, ux * cy - uy * cx
