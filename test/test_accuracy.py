@@ -114,11 +114,18 @@ def test_batista_measures_the_gyro_bias_at_rest_on_every_axis(bias_deg):
         assert errors[0] < 0.75 * errors[1], errors
 
 
-def test_batista_trusts_the_gyro_less_in_fast_turns_with_a_scale_factor_error():
-    # scale_factor_noise: Sigma_g grows with |w|^2. A gyro with 1.5-2 % scale-factor and 0.3-0.6 %
-    # misalignment errors, turning at up to 84 deg/s (rotating_body speed 3) with quiet sensors:
-    # measured (seeds 0, 1) 0.90-0.92 deg from 10 s on with the default, 1.35-1.39 with
-    # scale_factor_noise 0 (the same filter, Sigma_g the fixed 1e-4). Bound: 0.75 of it.
+# measured (seeds 0, 1) error with the default / with scale_factor_noise 0, and the bound on their ratio
+SCALE_FACTOR_BOUNDS = {"scalar": 0.99, "augmented": 0.95, "batista": 0.75}
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_the_filters_trust_the_gyro_less_in_fast_turns_with_a_scale_factor_error(mode):
+    # scale_factor_noise: the angles' (gravity's) process noise grows with |w|^2. A gyro with 1.5-2 %
+    # scale-factor and 0.3-0.6 % misalignment errors, turning at up to 84 deg/s (rotating_body speed 3)
+    # with quiet sensors; error from 10 s on, seeds 0 and 1, against the same filter with it off:
+    # batista 0.90-0.92 deg against 1.35-1.39 (its fixed Sigma_g is small, 1e-4, the rate term does the
+    # work); augmented 0.83-0.85 against 0.92-0.94; scalar 0.75-0.76 against 0.77-0.78 (ratios 0.66, 0.90,
+    # 0.98). Bounds: SCALE_FACTOR_BOUNDS, each above its measured ratios and below 1.
     error_matrix = np.array([[0.02, 0.005, -0.004], [-0.003, -0.015, 0.006], [0.004, -0.005, 0.01]])
     for seed in (0, 1):
         rng = np.random.default_rng(seed)
@@ -127,12 +134,11 @@ def test_batista_trusts_the_gyro_less_in_fast_turns_with_a_scale_factor_error():
         accel = rec.accel + rng.normal(0.0, 0.03, rec.accel.shape)
         errors = [
             _rms_deg(
-                inclination_error(estimate(rec.t, gyro, accel, mode="batista", **v).quaternion, rec.reference),
-                rec.t >= 10.0,
+                inclination_error(estimate(rec.t, gyro, accel, mode=mode, **v).quaternion, rec.reference), rec.t >= 10.0
             )
             for v in ({}, {"scale_factor_noise": 0.0})
         ]
-        assert errors[0] < 0.75 * errors[1], errors
+        assert errors[0] < SCALE_FACTOR_BOUNDS[mode] * errors[1], errors
 
 
 @pytest.mark.parametrize("mode", MODES)
