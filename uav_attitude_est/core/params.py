@@ -149,6 +149,7 @@ def rest_bias_noise() -> Any:
 
 
 def rest_gyro_threshold() -> Any:
+    """The rest detector's gyro threshold (rad/s), on the deviation and on the low-pass itself."""
     return positive(
         "rad/s",
         "rest: the gyro within this of its 0.5 s low-pass, and that low-pass within this on every axis "
@@ -158,10 +159,12 @@ def rest_gyro_threshold() -> Any:
 
 
 def rest_accel_threshold() -> Any:
+    """The rest detector's accelerometer threshold (m/s^2), on the deviation from its low-pass."""
     return positive("m/s^2", "rest: the accelerometer within this of its 0.5 s low-pass (VQF's 0.5)", 0.5)
 
 
 def rest_time() -> Any:
+    """How long (s) the rest detector's thresholds must hold before the gyro measures its bias."""
     return positive("s", "rest: the thresholds held for this long before the gyro measures its bias (VQF's 1.5)", 1.5)
 
 
