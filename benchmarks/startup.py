@@ -1,9 +1,10 @@
 """Start-up of kf_estimator: when it answers graph and parameter requests, when its filter is ready.
 
-Run by hand: `python benchmarks/startup.py [--mode batista] [--source DIR ...]`. For each source
-tree (default: this repository) it starts `python -m uav_attitude_est.nodes.kf_estimator` from that
-tree twice: first with an empty numba cache (a fresh NUMBA_CACHE_DIR: the first start after an
-install, everything compiled), then again with the cache that run wrote (every later start). A
+Run by hand: `python benchmarks/startup.py [--mode batista] [--source DIR ...] [--warm-runs N]`. For
+each source tree (default: this repository) it starts `python -m uav_attitude_est.nodes.kf_estimator`
+from that tree: first with an empty numba cache (a fresh NUMBA_CACHE_DIR: the first start after an
+install, everything compiled), then N times (default 1) with the cache that run wrote (every later
+start; on this machine one start in two waits about 3 s more for DDS discovery, BENCHMARKS.md). A
 probe node in this process publishes IMU samples at 200 Hz from the moment the process is
 spawned and measures, from the spawn:
 
@@ -152,13 +153,14 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--mode", default="batista")
     parser.add_argument("--source", type=Path, action="append", help="source tree(s) to start the node from")
+    parser.add_argument("--warm-runs", type=int, default=1, help="warm starts per source (default 1)")
     args = parser.parse_args()
     sources = args.source or [ROOT]
     print(f"kf_estimator mode {args.mode}, IMU at {RATE:g} Hz from the spawn; seconds from the spawn")
     print(f"{'source':28s}{'numba cache':>13s}" + "".join(f"{c:>11s}" for c in COLUMNS) + f"{'estimates':>12s}")
     for source in sources:
         with tempfile.TemporaryDirectory(prefix="numba_cache_") as cache:
-            for label in ("empty", "warm"):
+            for label in ("empty", *["warm"] * args.warm_runs):
                 if label == "empty":
                     with tempfile.TemporaryDirectory(prefix="numba_cache_") as empty:
                         cpu = cpu_to_node(source.resolve(), empty)
