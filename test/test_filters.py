@@ -232,6 +232,16 @@ def test_bad_samples_are_refused_and_change_nothing(mode):
     np.testing.assert_array_equal(e.quaternion[1], e.quaternion[0])
 
 
+@pytest.mark.parametrize("gyro, accel", [(0.1, [0.0, 0.0, GRAVITY]), ([0.0] * 3, GRAVITY), ([0.0] * 2, [0.0] * 3)])
+def test_update_refuses_a_sample_that_is_not_three_axes(gyro, accel):
+    # shapes are the caller's error, not data: refused loudly, where a number would otherwise be taken
+    # as the same reading on every axis
+    f = make_filter("batista")
+    with pytest.raises(ValueError, match=r"need gyro \(3,\) and accel \(3,\)"):
+        f.update(0.0, gyro, accel)
+    assert not f.initialized
+
+
 def test_parameters_are_checked_with_their_names():
     with pytest.raises(ValueError, match="parameter 'mode' = 'foo'"):
         make_filter("foo")

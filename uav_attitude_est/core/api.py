@@ -91,6 +91,12 @@ class AttitudeFilter:
         return self.spec.pack(params)
 
     def update(self, t: float, gyro: ArrayLike, accel: ArrayLike) -> SampleStatus:
+        try:
+            sizes = len(gyro), len(accel)  # type: ignore[arg-type]
+        except TypeError:
+            sizes = None
+        if sizes != (3, 3):  # a number would be broadcast to all three axes below, silently
+            raise ValueError(f"need gyro (3,) and accel (3,); got {np.shape(gyro)}, {np.shape(accel)}")
         sample_t, sample_gyro, sample_accel = self._sample
         sample_t[0], sample_gyro[0], sample_accel[0] = t, gyro, accel
         # run_batch rewrites the outputs from the state after a refused sample too: the same values
