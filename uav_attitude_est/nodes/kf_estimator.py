@@ -37,7 +37,9 @@ NAME = "kf_estimator"
 # A reliable publisher overwrites samples a subscriber has not yet acknowledged beyond this depth: 1 s at
 # 1 kHz, so a recorder that lags (a loaded machine) loses nothing; about 1 MB for the four topics.
 OUTPUT_QOS_DEPTH = 1000
-STARTUP_QUEUE = 20000  # samples kept while the filter compiles: 20 s at 1 kHz (cold compile: about 8 s)
+# samples kept while the filter compiles: 60 s at 1 kHz, about 21 MB of serialized Imu messages (349 bytes
+# each); a first start's compile took 12 s idle, 18.8 s on a loaded 2-core machine (BENCHMARKS.md)
+STARTUP_QUEUE = 60000
 MAX_TAKEN_PER_WAIT = 100  # messages handled per executor wake-up beyond the first
 
 
