@@ -93,6 +93,12 @@ def rotate_gravity(rate, dt, v, out):
     by Rodrigues' formula. `out` may be `v`.
     """
     ux, uy, uz, s, c = _rodrigues_coefficients(rate, dt)
+    _rodrigues_turn(ux, uy, uz, s, c, v, out)
+
+
+@inline
+def _rodrigues_turn(ux, uy, uz, s, c, v, out):
+    """out = (I + s S(u) + c S(u)^2) v (`_rodrigues_coefficients`); `out` may be `v`."""
     # u x v and u x (u x v)
     cx, cy, cz = uy * v[2] - uz * v[1], uz * v[0] - ux * v[2], ux * v[1] - uy * v[0]
     ccx, ccy, ccz = uy * cz - uz * cy, uz * cx - ux * cz, ux * cy - uy * cx
@@ -528,10 +534,8 @@ def disturbance_factor(state, p, dt, accel, direction, magnitude):
 def rotate_gravity_pair(rate, dt, v, w):
     """`rotate_gravity` of two world-fixed vectors in place, by the same rotation (computed once)."""
     ux, uy, uz, s, c = _rodrigues_coefficients(rate, dt)
-    for x in (v, w):
-        cx, cy, cz = uy * x[2] - uz * x[1], uz * x[0] - ux * x[2], ux * x[1] - uy * x[0]
-        ccx, ccy, ccz = uy * cz - uz * cy, uz * cx - ux * cz, ux * cy - uy * cx
-        x[0], x[1], x[2] = x[0] + s * cx + c * ccx, x[1] + s * cy + c * ccy, x[2] + s * cz + c * ccz
+    _rodrigues_turn(ux, uy, uz, s, c, v, v)
+    _rodrigues_turn(ux, uy, uz, s, c, w, w)
 
 
 # The second-order low-pass's damping ratio: Butterworth's (maximally flat), as VQF's (sec. 3.2 of
