@@ -229,6 +229,13 @@ _HALVES_TURNS = 1000
 
 
 @inline
+def _halves_trig(roll, pitch):
+    """sin(roll/2), cos(roll/2), sin(pitch/2), cos(pitch/2), by trig calls."""
+    half_roll, half_pitch = 0.5 * roll, 0.5 * pitch
+    return math.sin(half_roll), math.cos(half_roll), math.sin(half_pitch), math.cos(half_pitch)
+
+
+@inline
 def _turn_halves(halves, i, change):
     """(sin, cos) of an angle in halves[i], halves[i + 1] -> those of the angle + `change` (angle
     addition; sin and cos of the small change by their series)."""
@@ -251,9 +258,7 @@ def keep_angle_halves(state):
         _turn_halves(halves, 2, half_change_pitch)
         state.halves_turns += 1
     else:
-        half_roll, half_pitch = 0.5 * roll_pitch[0], 0.5 * roll_pitch[1]
-        halves[0], halves[1] = math.sin(half_roll), math.cos(half_roll)
-        halves[2], halves[3] = math.sin(half_pitch), math.cos(half_pitch)
+        halves[0], halves[1], halves[2], halves[3] = _halves_trig(roll_pitch[0], roll_pitch[1])
         state.halves_turns = 0
     kept[0], kept[1] = roll_pitch[0], roll_pitch[1]
 
@@ -266,8 +271,7 @@ def angle_halves(state):
     roll_pitch, kept, halves = state.roll_pitch, state.halves_of, state.halves
     if roll_pitch[0] == kept[0] and roll_pitch[1] == kept[1] and halves[1] > 0.0:
         return halves[0], halves[1], halves[2], halves[3]
-    half_roll, half_pitch = 0.5 * roll_pitch[0], 0.5 * roll_pitch[1]
-    return math.sin(half_roll), math.cos(half_roll), math.sin(half_pitch), math.cos(half_pitch)
+    return _halves_trig(roll_pitch[0], roll_pitch[1])
 
 
 @njit
@@ -305,8 +309,7 @@ def half_angle(cosine, sine):
 @inline
 def write_outputs(roll, pitch, bias_flu, cov_flu, frd, out_roll_pitch, out_quaternion, out_bias, out_cov):
     """Outputs in the IMU's own convention from the FLU-internal estimate (`write_outputs_halves`)."""
-    half_roll, half_pitch = 0.5 * roll, 0.5 * pitch
-    halves = (math.sin(half_roll), math.cos(half_roll), math.sin(half_pitch), math.cos(half_pitch))
+    halves = _halves_trig(roll, pitch)
     write_outputs_halves(roll, pitch, halves, bias_flu, cov_flu, frd, out_roll_pitch, out_quaternion, out_bias, out_cov)
 
 
