@@ -1,16 +1,17 @@
 """How batista's defaults were chosen (issue 8), and whether the choice generalises.
 
-Run by hand (needs ../shared/datasets and vqf, about 15 minutes on 2 shared cores):
+Run by hand (needs ../shared/datasets and vqf, about 10 minutes on 2 shared cores):
     python benchmarks/batista_grid.py [--datasets ../shared/datasets] [--json results.json]
-For each setting of a grid over `scale_factor_noise`, `accel_noise`, `initial_bias_variance` and
-`bias_process_noise` (the other parameters at their defaults, so with the rest detection): the mean
-RMS inclination error per dataset (as benchmarks/accuracy.py), its ratio to causal VQF's in the
-same run, and the worst RMS error from 15 s on in the simulated hover with translational bursts and
-gyro biases of up to 5 deg/s (sim/hover.py, the cases of test_accuracy.py, seeds 0 and 1; the goal
-is 1 deg). The rule: among the settings whose hover error is below HOVER_MARGIN, the one whose
-worst ratio to VQF over the datasets is the lowest (the goal: below VQF on every dataset). Then the
-same rule applied to three datasets, reported on the fourth (leave one dataset out), and to BROAD
-without one trial (leave one trial type out). Prints the command that produced it.
+For each setting of a grid over `scale_factor_noise`, `accel_noise`, `initial_bias_variance`,
+`bias_process_noise` and `accel_disturbance_scale` (the other parameters at their defaults, so with
+the rest detection): the mean RMS inclination error per dataset (as benchmarks/accuracy.py), its
+ratio to causal VQF's in the same run, and the worst RMS error from 15 s on in the simulated hover
+with translational bursts and gyro biases of up to 5 deg/s (sim/hover.py, the cases of
+test_accuracy.py, seeds 0 and 1; the goal is 1 deg). The rule: among the settings whose hover error
+is below HOVER_MARGIN, the one whose worst ratio to VQF over the datasets is the lowest (the goal:
+below VQF on every dataset). Then the same rule applied to three datasets, reported on the fourth
+(leave one dataset out), and to BROAD without one trial (leave one trial type out). Prints the
+command that produced it.
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ GRID = {
     "accel_noise": (0.1, 0.2, 0.4),
     "initial_bias_variance": (0.01, 0.1),
     "bias_process_noise": (1e-6, 3e-6),
+    "accel_disturbance_scale": (1.0, 2.0, 3.0, 5.0),
 }
 HOVER_BIASES_DEG = ((5.0, -5.0, 2.0), (5.0, 5.0, 5.0), (-5.0, 5.0, -5.0), (2.0, -3.0, 1.0))
 HOVER_MARGIN = 0.85  # deg: the 1 deg goal with a 15 % margin

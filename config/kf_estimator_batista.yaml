@@ -20,12 +20,12 @@ kf_estimator:
     max_gap: 1.0
     batista:
       gravity_process_noise: 0.0001
-      bias_process_noise: 1.0e-06
-      accel_noise: 0.1
-      scale_factor_noise: 0.008
+      bias_process_noise: 3.0e-06
+      accel_noise: 0.2
+      scale_factor_noise: 0.03
       initial_gravity_variance: 1.0
       initial_bias_variance: 0.1
-      accel_disturbance_scale: 5.0
+      accel_disturbance_scale: 2.0
       accel_disturbance_time: 0.5
       rest_bias_noise: 0.001
       rest_gyro_threshold: 0.03490658503988659

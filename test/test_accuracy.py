@@ -23,11 +23,12 @@ def _rms_deg(error, where):
 
 @pytest.mark.parametrize("bias_deg", [(5.0, -5.0, 2.0), (5.0, 5.0, 5.0), (-5.0, 5.0, -5.0), (2.0, -3.0, 1.0)])
 def test_batista_learns_a_5_deg_s_gyro_bias_in_hover_with_bursts_within_15_s(bias_deg):
-    # Issue 8: below 1 deg inclination RMSE from 15 s on, after a gyro bias of up to 5 deg/s per
-    # axis. Measured (seeds 0-2): 0.66-0.89 deg with the defaults (0.70-0.81 before the rate-scaled
-    # Sigma_g and the larger P(0) of the bias: a margin of 11 % is what the defaults were chosen
-    # with, batista.py); the seed's filter (issue 8's choices off) 4.7-6.0 deg at 5 deg/s, 2.7-2.9 at
-    # [2, -3, 1] deg/s (0.27-0.33 of it); the accelerometer alone 3.4 deg (0.19-0.26 of it).
+    # Issue 8: below 1 deg inclination RMSE from 15 s on, after a gyro bias of up to 5 deg/s per axis.
+    # Measured (seeds 0-2): 0.64-0.86 deg with the defaults (0.66-0.89 with session 4's, 0.70-0.81
+    # before the rate-scaled Sigma_g and the larger P(0) of the bias; the defaults were chosen among the
+    # settings 15 % inside the goal on seeds 0 and 1, batista.py); the seed's filter (issue 8's choices
+    # off) 4.7-6.0 deg at 5 deg/s, 2.7-2.9 at [2, -3, 1] deg/s (0.27-0.33 of it); the accelerometer
+    # alone 3.4 deg (0.19-0.26 of it).
     bias = np.radians(bias_deg)
     for seed in (0, 1):
         t, gyro, accel, truth = hover_with_bursts(bias, seed)
@@ -123,8 +124,8 @@ def test_the_filters_trust_the_gyro_less_in_fast_turns_with_a_scale_factor_error
     # scale_factor_noise: the angles' (gravity's) process noise grows with |w|^2. A gyro with 1.5-2 %
     # scale-factor and 0.3-0.6 % misalignment errors, turning at up to 84 deg/s (rotating_body speed 3)
     # with quiet sensors; error from 10 s on, seeds 0 and 1, against the same filter with it off:
-    # batista 0.90-0.92 deg against 1.35-1.39 (its fixed Sigma_g is small, 1e-4, the rate term does the
-    # work); augmented 0.83-0.85 against 0.92-0.94; scalar 0.75-0.76 against 0.77-0.78 (ratios 0.66, 0.90,
+    # batista 0.82-0.84 deg against 1.33-1.37 (its fixed Sigma_g is small, 1e-4, the rate term does the
+    # work); augmented 0.83-0.85 against 0.92-0.94; scalar 0.75-0.76 against 0.77-0.78 (ratios 0.62, 0.90,
     # 0.98). Bounds: SCALE_FACTOR_BOUNDS, each above its measured ratios and below 1.
     error_matrix = np.array([[0.02, 0.005, -0.004], [-0.003, -0.015, 0.006], [0.004, -0.005, 0.01]])
     for seed in (0, 1):
@@ -164,7 +165,7 @@ def test_the_accelerometer_is_trusted_less_during_strong_linear_accelerations(mo
     # accel_disturbance_scale (the accelerometer's noise adapted to its innovation's mean square): in
     # hover with bursts of 4 m/s^2 (a 24 deg error of the accelerometer's angle), no gyro bias, the
     # error from 15 s on is 0.87-0.96 of the fixed-noise filter's for every mode (seeds 0-2; scalar
-    # 0.88-0.89; batista 0.91-0.92: 1.55-1.73 deg against 1.71-1.89; augmented 0.93-0.96: 1.78-2.10
+    # 0.88-0.89; batista 0.82-0.83 (its s is 2 m/s^2): 1.41-1.53 deg against 1.69-1.84; augmented 0.93-0.96: 1.78-2.10
     # against 1.90-2.20, less than with its former fixed Q of 1e-4, 0.87-0.89 of 2.11-2.29 against
     # 2.41-2.58, since its smaller Q already trusts the accelerometer less). The bound: 0.97. At the 1 m/s^2 of the bias
     # test above, D stays far below s^2 and the errors move by less than 0.05 deg.

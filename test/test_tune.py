@@ -232,6 +232,7 @@ def test_a_parameter_that_ends_at_the_edge_of_its_range_is_named(tmp_path, capsy
     code, out, err = tune(capsys, FIT_BAG, *args, "--json")
     assert code == 0, err
     report = json.loads(out)
-    assert report["at_bound"] == ["accel_noise"] and report["tuned"]["accel_noise"] == 1.0  # 0.1 x 10^1
+    edge = params_class("batista")().accel_noise * 10.0  # the default times 10^1
+    assert report["at_bound"] == ["accel_noise"] and report["tuned"]["accel_noise"] == pytest.approx(edge, rel=1e-12)
     code, out, err = tune(capsys, FIT_BAG, *args, "--force")
     assert "accel_noise ended at the edge of the search range (1 decades" in out

@@ -118,11 +118,11 @@ def positive(unit: str, description: str, default: Any, length: int | None = Non
     return spec(default, unit, description, minimum=0.0, exclusive_minimum=True, length=length)
 
 
-def accel_disturbance_scale() -> Any:
+def accel_disturbance_scale(default: float = 5.0) -> Any:
     """The adaptive accelerometer noise's scale s (m/s^2), a field of every mode's record
-    (`kinematics.disturbance_factor`)."""
+    (`kinematics.disturbance_factor`); `default` the mode's."""
     return spec(
-        5.0,
+        default,
         "m/s^2",
         "adaptive accelerometer noise: the mode's accelerometer (inclinometer) noise times 1 + D / this^2, "
         "D the mean square of the accelerometer's innovation (the reading minus the predicted gravity: "

@@ -51,18 +51,21 @@ from uav_attitude_est.core.params import (
 )
 
 # Default tuning (issue 8), with the accelerometer low-passed in an inertial frame for 1 s
-# (accel_lowpass_time) and Theta = 0.1: Sigma_g = 1e-4 + scale_factor_noise |w|^2 with
-# scale_factor_noise 0.008 (g^2 times a relative rate error of about 0.9 % over 1 s: scale factor,
-# misalignment and the rest of what grows with the rate), so the crossover sqrt(Sigma_g / Theta) is
-# 0.03 rad/s when still and 0.28 rad/s at 1 rad/s (before: a fixed 1e-2, 0.32 rad/s); a bias random
-# walk of 1e-6 rad^2/s^3; P(0) of the bias 0.1 rad^2/s^2, an 18 deg/s standard deviation (was 1e-2),
-# and the rest detection (rest_bias_noise 1e-3 rad^2/s). Chosen on every real recording together
-# from a grid (scale_factor_noise 0 / 0.008 / 0.03, Theta 0.1 / 0.2 / 0.4, P(0) 1e-2 / 0.1, random
-# walk 1e-6 / 3e-6), the setting whose worst ratio to VQF's error over the datasets is the lowest
-# among those that learn a 5 deg/s bias in hover with translational bursts with a 15 % margin
-# (test_accuracy.py). The same setting is chosen with any one of dfjimu, justa, px4 left out; with
-# BROAD left out another is, 1.08 times VQF's error on BROAD (the leave-one-dataset-out check,
-# BENCHMARKS.md).
+# (accel_lowpass_time): Theta = 0.2 adapted by 1 + D / (2 m/s^2)^2 (accel_disturbance_scale 2);
+# Sigma_g = 1e-4 + scale_factor_noise |w|^2 with scale_factor_noise 0.03 (g^2 times a relative rate
+# error of about 1.8 % over 1 s: scale factor, misalignment and the rest of what grows with the rate),
+# so the crossover sqrt(Sigma_g / Theta) is 0.02 rad/s when still and 0.39 rad/s at 1 rad/s (before a
+# linear acceleration raises Theta); a bias random walk of 3e-6 rad^2/s^3; P(0) of the bias 0.1
+# rad^2/s^2, an 18 deg/s standard deviation; the rest detection (rest_bias_noise 1e-3 rad^2/s).
+# Chosen on every real recording together from a grid (benchmarks/batista_grid.py: scale_factor_noise
+# 0 / 0.008 / 0.03, Theta 0.1 / 0.2 / 0.4, P(0) 1e-2 / 0.1, random walk 1e-6 / 3e-6,
+# accel_disturbance_scale 1 / 2 / 3 / 5), the setting whose worst ratio to VQF's error over the
+# datasets is the lowest among those that learn a 5 deg/s bias in hover with translational bursts with
+# a 15 % margin (test_accuracy.py). With any one dataset left out the setting chosen is still below
+# VQF on it (BROAD left out: 0.98 times VQF's error on BROAD; the leave-one-dataset-out check,
+# BENCHMARKS.md). Before accel_disturbance_scale was in the grid (fixed at 5), BROAD left out chose
+# a setting 1.08 times VQF's error on BROAD: the rate-scaled gyro noise that justa and px4 want
+# follows BROAD's translations unless the accelerometer's noise adapts at a lower acceleration.
 
 
 @dataclass(frozen=True)
@@ -73,13 +76,13 @@ class BatistaParams(CommonParams):
         "m^2/s^5", "Sigma[0:3,0:3] = this * I3: intensity of the model noise on the body-axes gravity vector", 1e-4
     )
     bias_process_noise: float = positive(
-        "rad^2/s^3", "Sigma[3:6,3:6] = this * I3: intensity of the gyro bias random walk", 1e-6
+        "rad^2/s^3", "Sigma[3:6,3:6] = this * I3: intensity of the gyro bias random walk", 3e-6
     )
     accel_noise: float = positive(
-        "m^2/s^3", "Theta = this * I3: intensity of the accelerometer noise, linear accelerations included", 0.1
+        "m^2/s^3", "Theta = this * I3: intensity of the accelerometer noise, linear accelerations included", 0.2
     )
     scale_factor_noise: float = spec(
-        0.008,
+        0.03,
         "m^2/s^3",
         "Sigma[0:3,0:3] grows by this times |w|^2 (w the bias-corrected rate, rad/s): the gyro's "
         "scale-factor and misalignment errors, proportional to the rate, as white noise (g^2 times the "
@@ -90,7 +93,7 @@ class BatistaParams(CommonParams):
         "m^2/s^4", "P(0)[0:3,0:3]: variance of the first accelerometer sample", 1.0
     )
     initial_bias_variance: float = positive("rad^2/s^2", "P(0)[3:6,3:6]: variance of the initial gyro bias", 0.1)
-    accel_disturbance_scale: float = accel_disturbance_scale()
+    accel_disturbance_scale: float = accel_disturbance_scale(2.0)
     accel_disturbance_time: float = accel_disturbance_time()
     rest_bias_noise: float = rest_bias_noise()
     rest_gyro_threshold: float = rest_gyro_threshold()
