@@ -1,10 +1,10 @@
 """Start-up of kf_estimator: when it answers graph and parameter requests, when its filter is ready.
 
-Run by hand: `python benchmarks/startup.py [--mode batista] [--source DIR ...] [--warm-runs N]`. For
+Run by hand: `python benchmarks/startup.py [--mode batista] [--source DIR ...] [--warm-runs N] [--breakdown]`. For
 each source tree (default: this repository) it starts `python -m uav_attitude_est.nodes.kf_estimator`
 from that tree: first with an empty numba cache (a fresh NUMBA_CACHE_DIR: the first start after an
 install, everything compiled), then N times (default 1) with the cache that run wrote (every later
-start; on this machine one start in two waits about 3 s more for DDS discovery, BENCHMARKS.md). A
+start; on this machine some starts wait about 3 s more for DDS discovery, BENCHMARKS.md). A
 probe node in this process publishes IMU samples at 200 Hz from the moment the process is
 spawned and measures, from the spawn:
 
@@ -12,6 +12,9 @@ spawned and measures, from the spawn:
   were made; a node without that line logs first when it is ready), by the stamp of that log line;
 - graph: the node appears in the probe's view of the ROS graph (`ros2 node list`; DDS discovery
   adds its own delay);
+- matched: the probe's IMU publisher has matched the node's subscription (DDS endpoint discovery):
+  the node can get no sample before, so an `estimate` later than both `ready` and `matched` by more
+  than the queue's processing is the benchmark's discovery, not the node;
 - parameters: its get_parameters service has answered a request (`ros2 param get`);
 - ready: it has logged "filter ready" (or, for a node without it, its "ready" line), by the log stamp;
 - estimate: the first /attitude_est arrived; and how many of the samples sent after its
@@ -21,6 +24,23 @@ and, in a separate start, `cpu`: the CPU seconds (process_time: interpreter, imp
 the node's construction; for a node that compiles in its constructor, the compilation too) until the
 node object exists. The machine is shared: wall-clock figures stretch with its load (printed), the
 CPU seconds do not.
+
+`--breakdown` (a tree whose node has `_compile` and `_on_compiled`, i.e. this one): the node is
+started through TRACED_NODE, which imports in the node's order and subclasses KfEstimator only to
+print a stamp at each stage (the node's code runs unchanged): interpreter (the first line run),
+numpy, rclpy, numba, package (each imported), rclpy.init, node (constructed: parameters, publishers,
+subscription, compile thread started), compiled (the thread's `api.warm_up` returned), woken (the
+executor runs `_on_compiled`), published (the first estimate handed to rclpy). For every start a line
+of wall seconds from the spawn at each stage and one of the node process's CPU seconds there (both
+threads), then the separate `cpu` start's CPU per stage, one after the other in one thread, with
+numba's typing and target contexts (built at its first call of a compiled function, even one loaded
+from its cache) apart from the cache load itself. The probe's DDS discovery is in `estimate` but not
+in the node's stages: `published` cannot come before `matched` (the node has no sample before), so a
+start with `matched` after `compiled` is discovery-bound, and its node figure is `woken`.
+
+The node runs without PYTHONDONTWRITEBYTECODE (unless `--no-pyc`): an installed package has its
+bytecode (`pip install` and colcon write it; a first run of an editable install writes it), and
+without it every start compiles the package's sources again (about 0.05 s of CPU).
 
 ROS network rule: loopback only, ROS_DOMAIN_ID from the environment (default 90), logs in a temporary folder.
 """
@@ -36,13 +56,17 @@ import tempfile
 import threading
 import time
 from pathlib import Path
+from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 RATE = 200.0  # Hz, IMU samples sent by the probe
 TIMEOUT = 120.0  # s
-COLUMNS = ("cpu", "created", "graph", "parameters", "ready", "estimate")
+COLUMNS = ("cpu", "created", "graph", "matched", "parameters", "ready", "estimate")
 # rclpy's console format: [INFO] [wall-clock stamp] [node]: text (the old "ready, mode ..." line included)
 LOG_LINE = re.compile(r"\[INFO\] \[(?P<stamp>[\d.]+)\] \[kf_estimator\]: (?P<text>[^,:]*)")
+
+
+WRITE_PYC = True  # main(): False with --no-pyc
 
 
 def _environment(cache: str) -> dict[str, str]:
@@ -50,11 +74,56 @@ def _environment(cache: str) -> dict[str, str]:
     env.setdefault("ROS_DOMAIN_ID", "90")
     env["ROS_LOG_DIR"] = tempfile.mkdtemp(prefix="startup_bench_log_")
     env.pop("ROS_LOCALHOST_ONLY", None)
+    if WRITE_PYC:
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
     return env
 
 
-def measure(source: Path, mode: str, cache: str) -> dict[str, float | str]:
-    """One start of the node from `source`; seconds from spawn to each event."""
+# The node's main() with a stamp (wall clock, process CPU) printed at each stage of its start. The
+# imports come in the order the node's module makes them (numpy, rclpy.node, then the package, which
+# imports numba); the subclass only adds the stamps.
+TRACED_NODE = """
+import sys, time
+def stage(name):  # one write: the compile thread's stamp must not split another line
+    sys.stdout.write(f"startup-stage {name} {time.time():.6f} {time.process_time():.6f}\\n")
+    sys.stdout.flush()
+stage("interpreter")
+import numpy
+stage("numpy")
+import rclpy.node, sensor_msgs.msg
+stage("rclpy")
+import numba
+stage("numba")
+from uav_attitude_est.nodes import kf_estimator
+stage("package")
+
+class Traced(kf_estimator.KfEstimator):
+    def __init__(self):
+        stage("rclpy.init")
+        super().__init__()
+        stage("node")
+        publisher = self._outputs[0]
+        def first_publish(message, publish=publisher.publish):
+            stage("published")
+            publisher.publish = publish
+            publish(message)
+        publisher.publish = first_publish
+    def _compile(self, mode):
+        super()._compile(mode)
+        stage("compiled")
+    def _on_compiled(self):
+        stage("woken")
+        super()._on_compiled()
+
+sys.exit(kf_estimator.run_node(Traced, kf_estimator.NAME, sys.argv))
+"""
+TRACED = ("interpreter", "numpy", "rclpy", "numba", "package", "rclpy.init", "node", "compiled", "woken", "published")
+STAGE_LINE = re.compile(r"startup-stage (?P<name>\S+) (?P<wall>[\d.]+) (?P<cpu>[\d.]+)")
+
+
+def measure(source: Path, mode: str, cache: str, traced: bool = False) -> dict[str, Any]:
+    """One start of the node from `source`; seconds from spawn to each event (and, `traced`, to
+    each stage of TRACED_NODE: `stages` {name: (wall s from the spawn, process CPU s)})."""
     import rclpy
     from geometry_msgs.msg import QuaternionStamped
     from rcl_interfaces.srv import GetParameters
@@ -76,7 +145,8 @@ def measure(source: Path, mode: str, cache: str) -> dict[str, float | str]:
     executor = rclpy.executors.SingleThreadedExecutor(context=context)
     executor.add_node(probe)
 
-    argv = [sys.executable, "-m", "uav_attitude_est.nodes.kf_estimator", "--ros-args", "-p", f"mode:={mode}"]
+    program = ["-c", TRACED_NODE] if traced else ["-m", "uav_attitude_est.nodes.kf_estimator"]
+    argv = [sys.executable, *program, "--ros-args", "-p", f"mode:={mode}"]
     argv += ["-p", "reliability:=reliable", "-p", "qos_depth:=10000"]
     start = time.perf_counter()
     start_wall = time.time()
@@ -111,11 +181,13 @@ def measure(source: Path, mode: str, cache: str) -> dict[str, float | str]:
                 msg.header.stamp.sec, msg.header.stamp.nanosec = int(t), round((t % 1.0) * 1e9)
                 msg.linear_acceleration.z = 9.80665
                 counted = publisher.get_subscription_count() > 0
+                if counted and "matched" not in events:
+                    events["matched"] = time.perf_counter() - start
                 publisher.publish(msg)
                 sent += 1
                 matched_sent += counted
                 next_sample += 1.0 / RATE
-            if len(events) == 5 and len(estimates) >= matched_sent:
+            if len(events) == 6 and len(estimates) >= matched_sent:
                 break
             if node.poll() is not None:
                 raise RuntimeError("kf_estimator exited:\n" + "".join(ln for _, ln in lines))
@@ -126,27 +198,59 @@ def measure(source: Path, mode: str, cache: str) -> dict[str, float | str]:
         executor.shutdown()
         probe.destroy_node()
         rclpy.shutdown(context=context)
-    result: dict[str, float | str] = {k: events.get(k, float("nan")) for k in COLUMNS}
+    result: dict[str, Any] = {k: events.get(k, float("nan")) for k in COLUMNS}
     result["estimates"] = f"{len(estimates)}/{matched_sent}"
+    stages = (STAGE_LINE.match(line) for _, line in lines)
+    result["stages"] = {m["name"]: (float(m["wall"]) - start_wall, float(m["cpu"])) for m in stages if m}
     return result
 
 
+# CPU seconds at each stage of a start, one thread: the imports in the node's order, rclpy.init, the
+# node's construction; then (a node that has `_compile`) its compile thread joined, which numba spends
+# building its typing and target contexts (at the first call of any compiled function; `refresh`) and
+# then loading or compiling the step, apart here: numba's refresh is idempotent, the step's own call
+# makes it again at no cost.
 CPU_TO_NODE = """
-import time, rclpy
-from uav_attitude_est.nodes.kf_estimator import KfEstimator
+import sys, time
+print("interpreter", time.process_time())
+import numpy
+print("numpy", time.process_time())
+import rclpy, rclpy.node, sensor_msgs.msg
+print("rclpy", time.process_time())
+import numba
+print("numba", time.process_time())
+from uav_attitude_est.nodes import kf_estimator
+print("package", time.process_time())
 rclpy.init()
-node = KfEstimator()
-print(time.process_time())
+print("rclpy.init", time.process_time())
+compile_thread = kf_estimator.KfEstimator._compile
+kf_estimator.KfEstimator._compile = lambda self, mode: None
+node = kf_estimator.KfEstimator()
+print("node", time.process_time())
+from numba.core.registry import cpu_target
+cpu_target.target_context.refresh()
+print("numba contexts", time.process_time())
+compile_thread(node, node.config.mode)
+print("cache load", time.process_time())
 node.destroy_node()
 rclpy.shutdown()
 """
+CPU_STAGES = ("interpreter", "numpy", "rclpy", "numba", "package", "rclpy.init", "node", "numba contexts", "cache load")
 
 
-def cpu_to_node(source: Path, cache: str) -> float:
-    """CPU seconds from the process start to a constructed kf_estimator."""
-    argv = [sys.executable, "-c", CPU_TO_NODE]
+def cpu_stages(source: Path, cache: str, breakdown: bool) -> dict[str, float]:
+    """CPU seconds from the process start to each stage of CPU_TO_NODE (without `breakdown`: to a
+    constructed kf_estimator, whatever its tree: the old one compiled in its constructor)."""
+    program = CPU_TO_NODE if breakdown else CPU_TO_NODE.split("compile_thread =")[0] + OLD_NODE
+    argv = [sys.executable, "-c", program]
     out = subprocess.run(argv, cwd=source, env=_environment(cache), capture_output=True, text=True, check=True)
-    return float(out.stdout.split()[-1])
+    return {line.rsplit(" ", 1)[0]: float(line.rsplit(" ", 1)[1]) for line in out.stdout.splitlines()}
+
+
+OLD_NODE = """
+node = kf_estimator.KfEstimator()
+print("node", time.process_time())
+"""
 
 
 def main() -> None:
@@ -154,22 +258,51 @@ def main() -> None:
     parser.add_argument("--mode", default="batista")
     parser.add_argument("--source", type=Path, action="append", help="source tree(s) to start the node from")
     parser.add_argument("--warm-runs", type=int, default=1, help="warm starts per source (default 1)")
+    parser.add_argument("--breakdown", action="store_true", help="each start's stages (module docstring)")
+    parser.add_argument("--no-pyc", action="store_true", help="keep PYTHONDONTWRITEBYTECODE for the node")
     args = parser.parse_args()
+    global WRITE_PYC
+    WRITE_PYC = not args.no_pyc
     sources = args.source or [ROOT]
-    print(f"kf_estimator mode {args.mode}, IMU at {RATE:g} Hz from the spawn; seconds from the spawn")
-    print(f"{'source':28s}{'numba cache':>13s}" + "".join(f"{c:>11s}" for c in COLUMNS) + f"{'estimates':>12s}")
+    pyc = "written and used" if WRITE_PYC or not os.environ.get("PYTHONDONTWRITEBYTECODE") else "not written"
+    print(f"kf_estimator mode {args.mode}, IMU at {RATE:g} Hz from the spawn; seconds from the spawn; bytecode {pyc}")
+    header = f"{'source':28s}{'numba cache':>13s}" + "".join(f"{c:>11s}" for c in COLUMNS) + f"{'estimates':>12s}"
+    print(header)
+    breakdowns = []
     for source in sources:
         with tempfile.TemporaryDirectory(prefix="numba_cache_") as cache:
             for label in ("empty", *["warm"] * args.warm_runs):
                 if label == "empty":
                     with tempfile.TemporaryDirectory(prefix="numba_cache_") as empty:
-                        cpu = cpu_to_node(source.resolve(), empty)
+                        cpu = cpu_stages(source.resolve(), empty, args.breakdown)
                 else:
-                    cpu = cpu_to_node(source.resolve(), cache)
-                r = measure(source.resolve(), args.mode, cache)
-                r["cpu"] = cpu
+                    cpu = cpu_stages(source.resolve(), cache, args.breakdown)
+                r = measure(source.resolve(), args.mode, cache, traced=args.breakdown)
+                r["cpu"] = cpu["node"]
                 figures = "".join(f"{r[c]:11.2f}" for c in COLUMNS)
                 print(f"{str(source)[-28:]:28s}{label:>13s}{figures}{r['estimates']:>12s}", flush=True)
+                breakdowns.append((str(source)[-28:], label, r, cpu))
+    if args.breakdown:
+        print_breakdown(breakdowns)
+
+
+def print_breakdown(breakdowns: list[tuple[str, str, dict[str, Any], dict[str, float]]]) -> None:
+    """Per start: wall seconds from the spawn at each stage of the traced node and the probe's events,
+    the node's CPU seconds at its stages; then the one-thread start's CPU per stage (differences)."""
+    probe = ("graph", "matched", "estimate")
+    print("\nstages of each start: wall s from the spawn (probe's events in the last three); node's CPU s")
+    print(f"{'source':28s}{'numba cache':>13s}{'':>6s}" + "".join(f"{c[:11]:>12s}" for c in TRACED + probe))
+    for source, label, r, _ in breakdowns:
+        wall = "".join(f"{r['stages'].get(c, (float('nan'),))[0]:12.2f}" for c in TRACED)
+        wall += "".join(f"{r[c]:12.2f}" for c in probe)
+        cpu = "".join(f"{r['stages'].get(c, (0, float('nan')))[1]:12.2f}" for c in TRACED)
+        print(f"{source:28s}{label:>13s}{'wall':>6s}{wall}")
+        print(f"{'':41s}{'cpu':>6s}{cpu}")
+    print("\nCPU s of each stage, one thread (a separate start; contexts: numba's, at its first call)")
+    print(f"{'source':28s}{'numba cache':>13s}" + "".join(f"{c[:11]:>12s}" for c in CPU_STAGES) + f"{'total':>12s}")
+    for source, label, _, cpu in breakdowns:
+        steps = [cpu[c] - cpu.get(p, 0.0) for p, c in zip(("",) + CPU_STAGES, CPU_STAGES, strict=False)]
+        print(f"{source:28s}{label:>13s}" + "".join(f"{x:12.3f}" for x in steps) + f"{cpu['cache load']:12.3f}")
 
 
 if __name__ == "__main__":
