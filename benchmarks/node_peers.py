@@ -1,7 +1,7 @@
 """The processes around the node under test in benchmarks/node_throughput.py (run by it, not by hand).
 
-    python benchmarks/node_peers.py feeder TOPIC RATE COUNT   # publish COUNT Imu at RATE Hz, stamped at sending
-    python benchmarks/node_peers.py faulty-feeder TOPIC RATE COUNT FAULT_PROBABILITY SEED   # the same, with faults
+    python benchmarks/node_peers.py feeder-on-request TOPIC   # per stdin line "RATE COUNT": COUNT Imu at RATE Hz
+    python benchmarks/node_peers.py faulty-feeder TOPIC RATE COUNT FAULT_PROBABILITY SEED   # once, with faults
     python benchmarks/node_peers.py object-relay [--ros-args -r __ns:=/NS]
     python benchmarks/node_peers.py raw-relay [--ros-args -r __ns:=/NS]
 
@@ -21,6 +21,7 @@ import random
 import struct
 import sys
 import time
+from typing import Any
 
 import rclpy
 from geometry_msgs.msg import Quaternion, QuaternionStamped, Vector3, Vector3Stamped
@@ -89,9 +90,8 @@ def _inject(data: bytearray, fault: str, body: int, ns: int, last_ns: int) -> in
     return ns
 
 
-def feed(topic: str, rate: float, count: int, fault_probability: float = 0.0, seed: int = 0) -> None:
-    """Publish `count` serialized Imu messages at `rate`, each stamped with the time it is sent;
-    with `fault_probability`, a sample after a sane one is a fault (FAULTS, uniformly), counted."""
+def _matched_publisher(topic: str) -> tuple[Node, Any]:
+    """A node and its reliable Imu publisher on `topic`, once a subscriber has matched."""
     rclpy.init()
     node = Node("bench_feeder")
     publisher = node.create_publisher(Imu, topic, RELIABLE)
@@ -101,6 +101,13 @@ def feed(topic: str, rate: float, count: int, fault_probability: float = 0.0, se
             sys.exit(f"feeder: nobody subscribed to {topic}")
         time.sleep(0.01)
     time.sleep(0.3)  # discovery of the reverse direction (acknowledgements) settles
+    return node, publisher
+
+
+def _send(publisher: Any, rate: float, count: int, fault_probability: float = 0.0, seed: int = 0) -> str:
+    """Publish `count` serialized Imu messages at `rate`, each stamped with the time it is sent;
+    with `fault_probability`, a sample after a sane one is a fault (FAULTS, uniformly), counted.
+    The report: how far behind schedule it ended, the faults injected."""
     sane = serialize_message(imu_template())
     body = cdr.body_start(cdr.read_header(sane)[2])
     rng = random.Random(seed)
@@ -125,12 +132,30 @@ def feed(topic: str, rate: float, count: int, fault_probability: float = 0.0, se
         data[4:12] = struct.pack("<iI", ns // 1_000_000_000, ns % 1_000_000_000)
         publisher.publish(bytes(data))
     late = time.perf_counter() - (start + (count - 1) * period)
-    print(f"feeder: {count} sent, {late * 1e3:.1f} ms behind schedule at the end", flush=True)
-    if fault_probability:
-        print("faults injected: " + json.dumps(injected), flush=True)
+    report = f"feeder: {count} sent, {late * 1e3:.1f} ms behind schedule at the end"
+    return report + ("\nfaults injected: " + json.dumps(injected) if fault_probability else "")
+
+
+def feed(topic: str, rate: float, count: int, fault_probability: float = 0.0, seed: int = 0) -> None:
+    """Once: `count` messages at `rate` (`_send`), then exit."""
+    node, publisher = _matched_publisher(topic)
+    print(_send(publisher, rate, count, fault_probability, seed), flush=True)
     time.sleep(1.0)  # keep the writer alive while the last messages are acknowledged
     node.destroy_node()
     rclpy.shutdown()
+
+
+def feed_on_request(topic: str) -> None:
+    """Stays up: for each line `RATE COUNT` on stdin, `COUNT` messages at `RATE` (`_send`), its
+    report on stdout; until stdin closes. One matched publisher for many trials: no process start
+    (an import of rclpy, a discovery) just before each."""
+    node, publisher = _matched_publisher(topic)
+    print("feeder ready", flush=True)
+    for line in sys.stdin:
+        rate, count = line.split()
+        print(_send(publisher, float(rate), int(count)), flush=True)
+    node.destroy_node()
+    rclpy.try_shutdown()  # rclpy's SIGTERM handler may have shut it down already
 
 
 class ObjectRelay(Node):
@@ -181,8 +206,8 @@ class RawRelay(Node):
 
 def main() -> int:
     command, args = sys.argv[1], sys.argv[2:]
-    if command == "feeder":
-        feed(args[0], float(args[1]), int(args[2]))
+    if command == "feeder-on-request":
+        feed_on_request(args[0])
         return 0
     if command == "faulty-feeder":
         feed(args[0], float(args[1]), int(args[2]), float(args[3]), int(args[4]))
