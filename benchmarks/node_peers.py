@@ -4,6 +4,7 @@
     python benchmarks/node_peers.py faulty-feeder TOPIC RATE COUNT FAULT_PROBABILITY SEED   # once, with faults
     python benchmarks/node_peers.py object-relay [--ros-args -r __ns:=/NS]
     python benchmarks/node_peers.py raw-relay [--ros-args -r __ns:=/NS]
+    python benchmarks/node_peers.py sink [--ros-args -r __ns:=/NS]   # takes attitude_est
 
 The relays are what kf_estimator is compared with: the same subscription (reliable, deep queue)
 and the same four publishers and spin loop (`runtime.run_node`), but no filter. `object-relay`
@@ -30,7 +31,7 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
 from sensor_msgs.msg import Imu
 
-from uav_attitude_est.data.topics import IMU_INPUT
+from uav_attitude_est.data.topics import ATTITUDE, IMU_INPUT
 from uav_attitude_est.nodes import cdr
 from uav_attitude_est.nodes.kf_handler import OUTPUT_TOPICS
 from uav_attitude_est.nodes.runtime import input_qos, run_node
@@ -204,6 +205,16 @@ class RawRelay(Node):
             publisher.publish(template[:4] + stamp + template[12:])
 
 
+class Sink(Node):
+    """Takes attitude_est (raw, reliable, deep), as node_throughput.py's receiver does: the matched
+    reader a node under test publishes to when it is measured from inside (node_callbacks.py)."""
+
+    def __init__(self) -> None:
+        super().__init__("bench_sink")
+        self.create_subscription(QuaternionStamped, ATTITUDE, lambda data: None, RELIABLE, raw=True)
+        self.get_logger().info("sink ready")
+
+
 def main() -> int:
     command, args = sys.argv[1], sys.argv[2:]
     if command == "feeder-on-request":
@@ -212,7 +223,7 @@ def main() -> int:
     if command == "faulty-feeder":
         feed(args[0], float(args[1]), int(args[2]), float(args[3]), int(args[4]))
         return 0
-    relay = {"object-relay": ObjectRelay, "raw-relay": RawRelay}[command]
+    relay = {"object-relay": ObjectRelay, "raw-relay": RawRelay, "sink": Sink}[command]
     return run_node(relay, relay.__name__, ["node_peers", *args])
 
 
