@@ -134,3 +134,25 @@ def test_nodes_do_not_import_the_report_side_of_the_core():
     """Start-up: scipy.signal (the transfer functions of core/design.py, for the report) doubled the CPU
     time to a constructed node (1.25 s instead of 0.55 s); the nodes do not need it."""
     assert _imported_by_the_nodes(("scipy.signal", "uav_attitude_est.core.design")) == []
+
+
+def test_numba_finds_blas_without_importing_scipy_linalg_and_scipy_linalg_still_works():
+    """Start-up (core/jit.py `load_blas_module`): numba's BLAS check at its first call imported all of
+    scipy.linalg, 0.2 s of a warm node start. Now the node's start path does not import scipy.linalg,
+    numba still finds the real BLAS (its check passes, and a compiled np.dot gives the product), and
+    scipy.linalg imported afterwards works, with the very module numba checked."""
+    code = (
+        "import sys\n"
+        f"import {PACKAGE}.nodes.kf_estimator\n"
+        "from numba.core.registry import cpu_target\n"
+        "cpu_target.target_context.refresh()  # numba's contexts, as at the first call of the filter step\n"
+        "from numba.np import arraymath\n"
+        "print(arraymath._HAVE_BLAS, 'scipy.linalg' in sys.modules)\n"
+        "import numba, numpy as np, scipy.linalg\n"
+        "import scipy.linalg.cython_blas as blas\n"
+        "print(blas is sys.modules['scipy.linalg.cython_blas'], scipy.linalg.solve([[2.0]], [4.0]).tolist())\n"
+        "dot = numba.njit(lambda a, b: np.dot(a, b))\n"
+        "print(dot(np.array([[1.0, 2.0], [3.0, 4.0]]), np.array([1.0, -1.0])).tolist())\n"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert result.stdout.splitlines() == ["True False", "True [2.0]", "[-1.0, -1.0]"]

@@ -28,10 +28,14 @@ a bag; issue 9). Inlined, the step is one function compiled once, and both give 
 from __future__ import annotations
 
 import hashlib
+import importlib.machinery
+import importlib.util
 import os
+import sys
 from pathlib import Path
 
 import numba
+import scipy
 from numba.core.caching import CacheImpl, UserProvidedCacheLocator
 
 CORE_DIR = Path(__file__).resolve().parent
@@ -68,6 +72,41 @@ class _SourceHashLocator(UserProvidedCacheLocator):
             return None
         return super(UserProvidedCacheLocator, cls).from_function(py_func, py_file)
 
+
+BLAS_MODULE = "scipy.linalg.cython_blas"
+
+
+def load_blas_module() -> None:
+    """Load scipy's BLAS function-pointer module by itself, before numba's BLAS check imports it.
+
+    At its first call of any compiled function, even one loaded from the cache, numba builds its
+    contexts, and one of the modules it imports then (numba.np.arraymath) checks that BLAS is there
+    by importing `scipy.linalg.cython_blas`. Imported by name, that runs its package first:
+    scipy.linalg's `__init__`, which imports scipy's array-API layer, which touches every numpy
+    submodule (numpy.f2py, ...): 0.2 s of CPU on a start, a fifth of a warm node start (issue 9,
+    BENCHMARKS.md "Node start-up"). The module itself, a Cython extension, needs nothing of its
+    package: loaded here from its file and put in `sys.modules` under its own name, the import in
+    numba's check finds it, and so do numba's BLAS and LAPACK wrappers (they look the functions up
+    in it by its name). It is the same module: BLAS is really there for any compiled function that
+    uses it, and `import scipy.linalg` later works as always (test_package_layout.py). The one
+    difference: `scipy.linalg.cython_blas` is then not an attribute of the package (`import
+    scipy.linalg.cython_blas as blas` gives it). If the file is not where scipy keeps it, nothing
+    is done and numba imports it as usual.
+    """
+    if BLAS_MODULE in sys.modules:
+        return
+    spec = importlib.machinery.PathFinder.find_spec(BLAS_MODULE, [str(Path(scipy.__file__).parent / "linalg")])
+    if spec is None:
+        return
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[BLAS_MODULE] = module
+    try:
+        spec.loader.exec_module(module)
+    except Exception:  # noqa: BLE001 - a scipy whose module needs its package: numba's own import then
+        del sys.modules[BLAS_MODULE]
+
+
+load_blas_module()
 
 if _SourceHashLocator not in CacheImpl._locator_classes:
     CacheImpl._locator_classes.insert(0, _SourceHashLocator)
