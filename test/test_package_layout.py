@@ -156,3 +156,26 @@ def test_numba_finds_blas_without_importing_scipy_linalg_and_scipy_linalg_still_
     )
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert result.stdout.splitlines() == ["True False", "True [2.0]", "[-1.0, -1.0]"]
+
+
+def test_numba_is_imported_without_coverage_unless_a_measurement_runs():
+    """Start-up (core/jit.py): numba imports `coverage` whenever it is installed (colcon-core brings
+    it), 0.04-0.08 s of every start, only to report compiled lines to a running measurement. A node
+    start leaves it unimported and `import coverage` works afterwards; where coverage was imported
+    first (a measurement), numba sees it as before."""
+    pytest.importorskip("coverage")
+    node_first = (
+        "import sys\n"
+        f"import {PACKAGE}.nodes.kf_estimator\n"
+        "from numba.misc import coverage_support\n"
+        "print('coverage' in sys.modules, coverage_support.coverage_available)\n"
+        "import coverage\n"
+        "print(coverage.Coverage.__name__)\n"
+    )
+    coverage_first = "import coverage\n" + node_first.replace("import coverage\n", "")
+    runs = [
+        subprocess.run([sys.executable, "-c", c], capture_output=True, text=True, check=True)
+        for c in (node_first, coverage_first)
+    ]
+    assert runs[0].stdout.splitlines() == ["False False", "Coverage"]
+    assert runs[1].stdout.splitlines() == ["True True", "Coverage"]

@@ -34,9 +34,22 @@ import os
 import sys
 from pathlib import Path
 
-import numba
-import scipy
-from numba.core.caching import CacheImpl, UserProvidedCacheLocator
+# numba imports `coverage` at its own import whenever it is installed (colcon-core brings it, through
+# pytest-cov), only to report the lines it compiles to a coverage measurement. Every measurement
+# (`coverage run`, pytest-cov, COVERAGE_PROCESS_START) imports coverage before the code it measures,
+# so if it is not imported yet nothing is measuring: numba is then imported as if coverage were not
+# installed, which saves 0.04-0.08 s of CPU on every start (issue 9, BENCHMARKS.md "Node start-up").
+# `import coverage` afterwards works as always (test_package_layout.py).
+_COVERAGE_HIDDEN = "coverage" not in sys.modules
+if _COVERAGE_HIDDEN:
+    sys.modules["coverage"] = None  # an import of it raises ImportError, as when it is not installed
+try:
+    import numba
+    from numba.core.caching import CacheImpl, UserProvidedCacheLocator
+finally:
+    if _COVERAGE_HIDDEN:
+        del sys.modules["coverage"]
+import scipy  # noqa: E402 - numba imported it already
 
 CORE_DIR = Path(__file__).resolve().parent
 
