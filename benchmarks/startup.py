@@ -156,9 +156,12 @@ def measure(source: Path, mode: str, cache: str, traced: bool = False) -> dict[s
     reader.start()
     events: dict[str, float] = {}
     future = None
-    sent = matched_sent = 0
+    sent = matched_sent = read = 0
     next_sample = start
     try:
+        # the probe shares the machine's two cores with the node: it waits in the executor until the
+        # next sample is due (or a message arrives), reads each log line once and asks the graph
+        # only until it saw the node (0.1 s of CPU per second of a start, against 0.15-0.2 before)
         while time.perf_counter() - start < TIMEOUT:
             now = time.perf_counter()
             if "graph" not in events and "kf_estimator" in probe.get_node_names():
@@ -167,7 +170,9 @@ def measure(source: Path, mode: str, cache: str, traced: bool = False) -> dict[s
                 future = client.call_async(GetParameters.Request(names=["mode"]))
             if future is not None and "parameters" not in events and future.done():
                 events["parameters"] = now - start
-            for _, line in list(lines):
+            new_lines = lines[read:]
+            read += len(new_lines)
+            for _, line in new_lines:
                 logged = LOG_LINE.match(line)
                 if logged and "created" not in events:
                     events["created"] = float(logged["stamp"]) - start_wall
@@ -191,7 +196,7 @@ def measure(source: Path, mode: str, cache: str, traced: bool = False) -> dict[s
                 break
             if node.poll() is not None:
                 raise RuntimeError("kf_estimator exited:\n" + "".join(ln for _, ln in lines))
-            executor.spin_once(timeout_sec=0.002)
+            executor.spin_once(timeout_sec=min(0.005, max(0.0, next_sample - time.perf_counter())))
     finally:
         node.terminate()
         node.wait(20)
