@@ -79,6 +79,17 @@ def _environment(cache: str) -> dict[str, str]:
     return env
 
 
+# numba imported as the tree's core/jit.py imports it (the stage scripts import it on its own, to
+# time it): with `coverage` hidden where that tree hides it
+NUMBA_IMPORT = """
+hidden = "_COVERAGE_HIDDEN" in open("uav_attitude_est/core/jit.py").read() and "coverage" not in sys.modules
+if hidden:
+    sys.modules["coverage"] = None
+import numba
+if hidden:
+    del sys.modules["coverage"]
+"""
+
 # The node's main() with a stamp (wall clock, process CPU) printed at each stage of its start. The
 # imports come in the order the node's module makes them (numpy, rclpy.node, then the package, which
 # imports numba); the subclass only adds the stamps.
@@ -92,7 +103,7 @@ import numpy
 stage("numpy")
 import rclpy.node, sensor_msgs.msg
 stage("rclpy")
-import numba
+NUMBA_IMPORT
 stage("numba")
 from uav_attitude_est.nodes import kf_estimator
 stage("package")
@@ -116,7 +127,7 @@ class Traced(kf_estimator.KfEstimator):
         super()._on_compiled()
 
 sys.exit(kf_estimator.run_node(Traced, kf_estimator.NAME, sys.argv))
-"""
+""".replace("NUMBA_IMPORT", NUMBA_IMPORT)
 TRACED = ("interpreter", "numpy", "rclpy", "numba", "package", "rclpy.init", "node", "compiled", "woken", "published")
 STAGE_LINE = re.compile(r"startup-stage (?P<name>\S+) (?P<wall>[\d.]+) (?P<cpu>[\d.]+)")
 
@@ -210,51 +221,56 @@ def measure(source: Path, mode: str, cache: str, traced: bool = False) -> dict[s
     return result
 
 
-# CPU seconds at each stage of a start, one thread: the imports in the node's order, rclpy.init, the
-# node's construction; then (a node that has `_compile`) its compile thread joined, which numba spends
-# building its typing and target contexts (at the first call of any compiled function; `refresh`) and
-# then loading or compiling the step, apart here: numba's refresh is idempotent, the step's own call
-# makes it again at no cost.
+# CPU seconds at each stage of a start (the process's, and its main thread's: beside it run DDS's
+# threads and OpenBLAS's, whose workers spin a while after their library loads), one thread: the
+# imports in the node's order, rclpy.init, the node's construction; then (a node that has `_compile`)
+# its compile thread's work run here, which numba spends building its typing and target contexts (at
+# the first call of any compiled function; `refresh`) and then loading or compiling the step, apart
+# here: numba's refresh is idempotent, the step's own call makes it again at no cost.
 CPU_TO_NODE = """
 import sys, time
-print("interpreter", time.process_time())
+def stage(name):
+    print(name, time.process_time(), time.thread_time())
+stage("interpreter")
 import numpy
-print("numpy", time.process_time())
+stage("numpy")
 import rclpy, rclpy.node, sensor_msgs.msg
-print("rclpy", time.process_time())
-import numba
-print("numba", time.process_time())
+stage("rclpy")
+NUMBA_IMPORT
+stage("numba")
 from uav_attitude_est.nodes import kf_estimator
-print("package", time.process_time())
+stage("package")
 rclpy.init()
-print("rclpy.init", time.process_time())
+stage("rclpy.init")
 compile_thread = kf_estimator.KfEstimator._compile
 kf_estimator.KfEstimator._compile = lambda self, mode: None
 node = kf_estimator.KfEstimator()
-print("node", time.process_time())
+stage("node")
 from numba.core.registry import cpu_target
 cpu_target.target_context.refresh()
-print("numba contexts", time.process_time())
+stage("numba contexts")
 compile_thread(node, node.config.mode)
-print("cache load", time.process_time())
+stage("cache load")
 node.destroy_node()
 rclpy.shutdown()
-"""
+""".replace("NUMBA_IMPORT", NUMBA_IMPORT)
 CPU_STAGES = ("interpreter", "numpy", "rclpy", "numba", "package", "rclpy.init", "node", "numba contexts", "cache load")
 
 
-def cpu_stages(source: Path, cache: str, breakdown: bool) -> dict[str, float]:
-    """CPU seconds from the process start to each stage of CPU_TO_NODE (without `breakdown`: to a
-    constructed kf_estimator, whatever its tree: the old one compiled in its constructor)."""
+def cpu_stages(source: Path, cache: str, breakdown: bool) -> dict[str, tuple[float, float]]:
+    """(process, main thread) CPU seconds from the process start to each stage of CPU_TO_NODE
+    (without `breakdown`: to a constructed kf_estimator, whatever its tree: the old one compiled in
+    its constructor)."""
     program = CPU_TO_NODE if breakdown else CPU_TO_NODE.split("compile_thread =")[0] + OLD_NODE
     argv = [sys.executable, "-c", program]
     out = subprocess.run(argv, cwd=source, env=_environment(cache), capture_output=True, text=True, check=True)
-    return {line.rsplit(" ", 1)[0]: float(line.rsplit(" ", 1)[1]) for line in out.stdout.splitlines()}
+    stages = (line.rsplit(" ", 2) for line in out.stdout.splitlines())
+    return {name: (float(process), float(thread)) for name, process, thread in stages}
 
 
 OLD_NODE = """
 node = kf_estimator.KfEstimator()
-print("node", time.process_time())
+stage("node")
 """
 
 
@@ -283,7 +299,7 @@ def main() -> None:
                 else:
                     cpu = cpu_stages(source.resolve(), cache, args.breakdown)
                 r = measure(source.resolve(), args.mode, cache, traced=args.breakdown)
-                r["cpu"] = cpu["node"]
+                r["cpu"] = cpu["node"][0]
                 figures = "".join(f"{r[c]:11.2f}" for c in COLUMNS)
                 print(f"{str(source)[-28:]:28s}{label:>13s}{figures}{r['estimates']:>12s}", flush=True)
                 breakdowns.append((str(source)[-28:], label, r, cpu))
@@ -303,11 +319,18 @@ def print_breakdown(breakdowns: list[tuple[str, str, dict[str, Any], dict[str, f
         cpu = "".join(f"{r['stages'].get(c, (0, float('nan')))[1]:12.2f}" for c in TRACED)
         print(f"{source:28s}{label:>13s}{'wall':>6s}{wall}")
         print(f"{'':41s}{'cpu':>6s}{cpu}")
-    print("\nCPU s of each stage, one thread (a separate start; contexts: numba's, at its first call)")
-    print(f"{'source':28s}{'numba cache':>13s}" + "".join(f"{c[:11]:>12s}" for c in CPU_STAGES) + f"{'total':>12s}")
+    print("\nCPU s of each stage of a separate start, one after the other in its main thread: that")
+    print("thread's CPU (contexts: numba's, built at its first call), then the whole process's at the end")
+    print(
+        f"{'source':28s}{'numba cache':>13s}"
+        + "".join(f"{c[:11]:>12s}" for c in CPU_STAGES)
+        + f"{'total':>12s}{'process':>12s}"
+    )
     for source, label, _, cpu in breakdowns:
-        steps = [cpu[c] - cpu.get(p, 0.0) for p, c in zip(("",) + CPU_STAGES, CPU_STAGES, strict=False)]
-        print(f"{source:28s}{label:>13s}" + "".join(f"{x:12.3f}" for x in steps) + f"{cpu['cache load']:12.3f}")
+        thread = {c: cpu[c][1] for c in CPU_STAGES}
+        steps = [thread[c] - thread.get(p, 0.0) for p, c in zip(("",) + CPU_STAGES, CPU_STAGES, strict=False)]
+        totals = f"{thread['cache load']:12.3f}{cpu['cache load'][0]:12.3f}"
+        print(f"{source:28s}{label:>13s}" + "".join(f"{x:12.3f}" for x in steps) + totals)
 
 
 if __name__ == "__main__":
