@@ -270,16 +270,17 @@ def test_node_publishes_its_status_at_1_hz_and_an_error_when_the_input_stops(bag
 
 @pytest.mark.core
 @pytest.mark.parametrize(
-    ("mode", "shown"),
+    ("mode", "bias_axes", "shown"),
     [
-        ("scalar", "[fixed (parameter), fixed (parameter), fixed (parameter)]"),
-        ("augmented", "[0.0573, 0.0573, fixed (parameter)]"),
+        ("scalar", modes.get("scalar").bias_axes, "[fixed (parameter), fixed (parameter), fixed (parameter)]"),
+        # a mode that estimates x and y only (augmented did, before its z bias was measured at rest)
+        ("augmented", "xy", "[0.0573, 0.0573, fixed (parameter)]"),
     ],
 )
-def test_the_gyro_bias_std_of_an_axis_not_estimated_says_it_is_the_parameter(mode, shown):
+def test_the_gyro_bias_std_of_an_axis_not_estimated_says_it_is_the_parameter(mode, bias_axes, shown):
     # what kf_estimator passes: the filter's variance, NaN on the axes the mode does not estimate
     figures = dataclasses.replace(
-        _running_filter(bias_axes=modes.get(mode).bias_axes), mode=mode, gyro_bias_std=(0.001, 0.001, math.nan)
+        _running_filter(bias_axes=bias_axes), mode=mode, gyro_bias_std=(0.001, 0.001, math.nan)
     )
     monitor = InputMonitor(now=0.0)
     _feed(monitor, np.arange(100) * 0.01, 1000.0 + np.arange(100) * 0.01)

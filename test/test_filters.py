@@ -159,7 +159,9 @@ def test_scalar_and_augmented_settle_on_the_care_gains(rate):
     p_minus = f.state["cov"][0, 0] + 0.01 * dt
     gain_per_second = p_minus / (p_minus + 0.1 / dt) / dt
     assert gain_per_second == pytest.approx(design.scalar_gain(0.01, 0.1), rel=design.scalar_gain(0.01, 0.1) * dt)
-    g = make_filter("augmented", angle_process_noise=(1, 1), bias_process_noise=(1, 1), measurement_noise=(1, 1))
+    # (still data: without rest detection, whose zero angular rate update is a second measurement)
+    unit = {"angle_process_noise": (1, 1), "bias_process_noise": (1, 1), "measurement_noise": (1, 1)}
+    g = make_filter("augmented", rest_bias_noise=0.0, **unit)
     for k in range(len(t)):
         g.update(t[k], still[k], level[k])
     c = g.state["cov"][0]

@@ -10,8 +10,9 @@ Applied Optimal Estimation, 1974, sec. 5.2):
 
 x_f, P_f: the forward filter's state after sample k (samples 0..k); x_b, P_b: the backward filter's
 after sample k (samples k..N-1). The fusion works on the mode's whole state (batista: body-axes
-gravity and the three gyro biases, one 6x6 covariance; augmented: angle and bias per axis; scalar:
-the angle per axis), so a bias that one direction has learnt corrects the other's tilt.
+gravity and the three gyro biases, one 6x6 covariance; augmented: angle and bias per axis, its z
+bias, which only rest measures, the backward filter's; scalar: the angle per axis), so a bias that
+one direction has learnt corrects the other's tilt.
 
 Time reversal. With tau = -t the kinematics dx/dt = -S(w - b) x (seed eq. 26; the angle
 kinematics of scalar and augmented likewise) become dx/dtau = -S(w' - b') x with w' = -w and
@@ -44,6 +45,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from uav_attitude_est.core import kinematics as km
+from uav_attitude_est.core.frames import FLU_FROM_FRD_MATRIX
 from uav_attitude_est.core.jit import inline, njit
 from uav_attitude_est.core.modes import augmented, batista, get, scalar
 from uav_attitude_est.core.params import CommonParams
@@ -335,6 +337,8 @@ def _backward_augmented(
         _save_augmented(s, x_b, p_b, 0)
         _combine(s.initialized, x_f, p_f, k, x_b, p_b, sign, True, 2, 1, x, cov, factor, work, vector)
         _load_augmented(x, cov, 0, f)
+        # the z bias, outside the blocks (measured at rest only): the backward filter's, un-negated
+        f.z_bias = -s.z_bias if s.initialized else q_read.gyro_bias[2]
         augmented.read(f, q_read, out_rp[k], out_q[k], out_b[k], out_cov[k])
 
 
@@ -386,6 +390,18 @@ def reversed_stream(
     return (np.ascontiguousarray(-t[::-1]), np.ascontiguousarray(gyro_reversed), np.ascontiguousarray(accel[::-1]))
 
 
+def _z_bias_from_the_forward(params, backward_params, forward_state):
+    """augmented's z bias, which only rest measures, is not in the fused blocks: the backward filter
+    starts from the forward filter's last estimate of it (negated, in the IMU's axes) and its variance,
+    so that the rests of the whole recording reach every smoothed sample."""
+    z_sign = FLU_FROM_FRD_MATRIX[2, 2] if params.imu_frame == "frd" else 1.0  # FLU z = z_sign * the IMU's
+    bias = list(backward_params.gyro_bias)
+    bias[2] = -z_sign * float(forward_state["z_bias"])
+    return dataclasses.replace(
+        backward_params, gyro_bias=tuple(bias), initial_z_bias_variance=float(forward_state["z_bias_variance"])
+    )
+
+
 def smooth(
     t: np.ndarray, gyro: np.ndarray, accel: np.ndarray, mode: str, params: CommonParams
 ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
@@ -413,6 +429,8 @@ def smooth(
     accepted = np.flatnonzero(status >= 0)
     if len(accepted):
         backward_params = dataclasses.replace(params, gyro_bias=tuple(-np.asarray(params.gyro_bias, dtype=float)))
+        if mode == "augmented":
+            backward_params = _z_bias_from_the_forward(params, backward_params, state[0])
         state, scratch, fused = (
             np.zeros(1, spec.state_dtype),
             np.zeros(1, spec.scratch_dtype),

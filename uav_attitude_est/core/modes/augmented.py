@@ -4,8 +4,8 @@ Model per axis, state x = [angle, b] (roll with the x-gyro bias, pitch with the 
     d/dt [angle, b] = [[0, -1], [0, 0]] [angle, b] + [1, 0] w_m + noise,    y = [1, 0] x + n,
 with intensities Q = diag(q_angle, q_bias) (rad^2/s, rad^2/s^3) and R (rad^2*s). Its stationary
 gain is the CARE solution (design.py; [sqrt(3), -1] for Q = I, R = 1) and the complementary pair
-(18). The z-gyro bias is not observable from gravity: the `gyro_bias` parameter's z is used (and
-is the z of the `gyro_bias` output).
+(18). The z-gyro bias is not observable from gravity in this model: it starts as the `gyro_bias`
+parameter's z and only rest measures it (below; with rest detection off it stays the parameter).
 
 Sampled form (per sample, dt from the stamps):
 - prediction: the mean gyro rate minus the bias estimate turns the body-axes 'up' direction
@@ -15,6 +15,10 @@ Sampled form (per sample, dt from the stamps):
   q_angle = angle_process_noise + scale_factor_noise |w|^2 (the gyro's rate-proportional errors,
   scalar.py).
 - correction: H = [1, 0], measurement variance R / dt, roll innovation wrapped to [-pi, pi).
+- at rest (`kinematics.rest_detected`, batista's detector) the gyro reading measures every bias:
+  w = b + noise, variance `rest_bias_noise` / dt (the zero angular rate update, `_rest_correct`): on
+  x and y H = [0, 1] of each axis's state; z, outside the per-axis states, is a scalar Kalman filter
+  of its own (a constant bias, prior variance `initial_z_bias_variance`) that only rest updates.
 """
 
 from __future__ import annotations
@@ -27,7 +31,13 @@ from uav_attitude_est.core import kinematics as km
 from uav_attitude_est.core.jit import inline, njit
 from uav_attitude_est.core.modes import scalar
 from uav_attitude_est.core.modes.contract import ComplementaryPair, ModeSpec, NoiseStatistics, Sweep
-from uav_attitude_est.core.params import positive
+from uav_attitude_est.core.params import (
+    positive,
+    rest_accel_threshold,
+    rest_bias_noise,
+    rest_gyro_threshold,
+    rest_time,
+)
 
 
 @dataclass(frozen=True)
@@ -56,14 +66,29 @@ class AugmentedParams(scalar.ScalarParams):
         "rad^2/s^3", "Q[1,1]: intensity of the gyro bias random walk, [roll (x), pitch (y)]", (1e-8, 1e-8), length=2
     )
     initial_bias_variance: float = positive("rad^2/s^2", "P(0)[1,1]: variance of the initial gyro bias", 1e-4)
+    # Rest detection (issue 8, session 5): what it buys is the z bias, which nothing else here measures
+    # (BROAD's trials start at rest with a z bias of about 0.5 deg/s: its mean error 0.632 -> 0.588 deg);
+    # the x and y biases are learnt from the accelerometer at rest already (within 0.03 deg/s).
+    initial_z_bias_variance: float = positive(
+        "rad^2/s^2",
+        "variance of the initial z-gyro bias (the gyro_bias parameter's z), which only rest detection "
+        "measures: large, so that the first rest sets it (batista's initial_bias_variance)",
+        0.1,
+    )
+    rest_bias_noise: float = rest_bias_noise()
+    rest_gyro_threshold: float = rest_gyro_threshold()
+    rest_accel_threshold: float = rest_accel_threshold()
+    rest_time: float = rest_time()
 
 
 STATE = km.record_dtype(
-    km.INPUT_STATE_FIELDS,
+    km.INPUT_STATE_FIELDS + km.REST_STATE_FIELDS,
     [
         ("roll_pitch", np.float64, 2),  # rad, FLU
         ("bias", np.float64, 2),  # rad/s, x- and y-gyro bias (FLU): roll's and pitch's
         ("cov", np.float64, (2, 2, 2)),  # cov[axis]: covariance of (angle, bias) of that axis
+        ("z_bias", np.float64),  # rad/s, z-gyro bias (FLU), measured at rest only
+        ("z_bias_variance", np.float64),  # rad^2/s^2
     ]
     + km.ANGLE_HALVES_FIELDS,
 )
@@ -79,6 +104,11 @@ PARAMS = km.record_dtype(
         ("accel_disturbance_scale", np.float64),
         ("accel_disturbance_time", np.float64),
         ("scale_factor_noise", np.float64),
+        ("initial_z_bias_variance", np.float64),
+        ("rest_bias_noise", np.float64),
+        ("rest_gyro_threshold", np.float64),
+        ("rest_accel_threshold", np.float64),
+        ("rest_time", np.float64),
     ],
 )
 
@@ -88,9 +118,10 @@ def pack(params: AugmentedParams) -> np.ndarray:
 
 
 def set_state(state, roll: float, pitch: float, gyro_bias: np.ndarray, accel_norm: float) -> None:
-    """Overwrite the estimate with a given FLU attitude and x/y gyro bias."""
+    """Overwrite the estimate with a given FLU attitude and gyro bias."""
     state["roll_pitch"] = roll, pitch
     state["bias"] = gyro_bias[0], gyro_bias[1]
+    state["z_bias"] = gyro_bias[2]
 
 
 @inline
@@ -98,6 +129,7 @@ def _start(state, p, measured):
     """The first sample: the inclinometer's angles, the `gyro_bias` parameter, covariance P(0)."""
     state.roll_pitch[0], state.roll_pitch[1] = measured
     state.bias[0], state.bias[1] = p.gyro_bias[0], p.gyro_bias[1]
+    state.z_bias, state.z_bias_variance = p.gyro_bias[2], p.initial_z_bias_variance
     state.cov[:, :, :] = 0.0
     for axis in range(2):
         state.cov[axis, 0, 0], state.cov[axis, 1, 1] = p.initial_angle_variance, p.initial_bias_variance
@@ -109,7 +141,7 @@ def _predict(state, scratch, p, dt):
     rate, up = scratch.rate, scratch.up
     rate[0] = scratch.w_mean[0] - state.bias[0]
     rate[1] = scratch.w_mean[1] - state.bias[1]
-    rate[2] = scratch.w_mean[2] - p.gyro_bias[2]
+    rate[2] = scratch.w_mean[2] - state.z_bias
     trig = km.flu_up_from_halves(km.angle_halves(state), up)
     km.rotate_gravity(rate, dt, up, up)
     # the gyro's rate-proportional errors (scale_factor_noise): q_angle + scale_factor_noise |w|^2
@@ -147,6 +179,30 @@ def _correct(state, scratch, p, dt, predicted, innovations):
 
 
 @inline
+def _rest_correct(state, scratch, dt, variance):
+    """At rest (`kinematics.rest_detected`) the gyro measures its biases: y = w = b + noise, variance
+    `variance` = rest_bias_noise / dt (the zero angular rate update, Groves 2013, sec. 15.3.3, as
+    batista's `_rest_correct`). x, y: H = [0, 1] on each axis's (angle, bias), so the angle moves by
+    its covariance with the bias; z: the scalar filter of the z bias."""
+    for axis in range(2):
+        c = state.cov[axis]
+        p00, p01, p11 = c[0, 0], c[0, 1], c[1, 1]
+        inverse = 1.0 / (p11 + variance)
+        gain_angle, gain_bias = p01 * inverse, p11 * inverse
+        innovation = scratch.w_mean[axis] - state.bias[axis]
+        state.roll_pitch[axis] += gain_angle * innovation
+        state.bias[axis] += gain_bias * innovation
+        c[0, 0] = p00 - gain_angle * p01
+        c[0, 1] = c[1, 0] = p01 - gain_angle * p11
+        c[1, 1] = p11 - gain_bias * p11
+    state.roll_pitch[0] = km.wrap_angle(state.roll_pitch[0])
+    km.keep_angle_halves(state)
+    gain = state.z_bias_variance / (state.z_bias_variance + variance)
+    state.z_bias += gain * (scratch.w_mean[2] - state.z_bias)
+    state.z_bias_variance -= gain * state.z_bias_variance
+
+
+@inline
 def _reinitialise(state, p, measured):
     """After a gap over max_gap: the angles from the inclinometer with variance P(0)[0,0], their
     cross-covariance with the bias zero; the bias estimate and its variance kept."""
@@ -160,6 +216,8 @@ def _reinitialise(state, p, measured):
 def step(state, scratch, p, t, gyro, accel):
     """One sample; returns its SampleStatus code (core/status.py; negative: refused, state unchanged)."""
     status, dt = km.prepare_inputs(state, scratch, p, t, gyro, accel)
+    if status == km.STARTED or status == km.REINITIALISED:
+        km.start_rest_detection(state, scratch)
     if status == km.STARTED:
         _start(state, p, km.flu_roll_pitch(scratch.a_now))
     elif status == km.REINITIALISED:
@@ -174,14 +232,15 @@ def step(state, scratch, p, t, gyro, accel):
             if status == km.GYRO_SATURATED:
                 for axis in range(2):
                     state.cov[axis, 0, 0] += km.saturation_variance(p, dt)
+        if km.rest_detected(state, scratch, p, status, dt):
+            _rest_correct(state, scratch, dt, p.rest_bias_noise / dt)
     return status
 
 
 @inline
 def read(state, p, out_roll_pitch, out_quaternion, out_bias, out_cov):
     # FLU values into the outputs first; write_outputs_halves then only applies the frame's signs in place
-    # z is not estimated: the `gyro_bias` parameter's z, the value `_predict` subtracts
-    out_bias[0], out_bias[1], out_bias[2] = state.bias[0], state.bias[1], p.gyro_bias[2]
+    out_bias[0], out_bias[1], out_bias[2] = state.bias[0], state.bias[1], state.z_bias
     out_cov[0, 0], out_cov[1, 1] = state.cov[0, 0, 0], state.cov[1, 0, 0]
     out_cov[0, 1] = out_cov[1, 0] = 0.0
     roll, pitch, halves = state.roll_pitch[0], state.roll_pitch[1], km.angle_halves(state)
@@ -248,8 +307,8 @@ SPEC = ModeSpec(
     read=read_record,
     run_batch=run_batch,
     noise_parameters=noise_parameters,
-    gyro_bias_variance=lambda state: np.array([state["cov"][0, 1, 1], state["cov"][1, 1, 1], np.nan]),
-    bias_axes="xy",
+    gyro_bias_variance=lambda state: np.array([state["cov"][0, 1, 1], state["cov"][1, 1, 1], state["z_bias_variance"]]),
+    bias_axes="xyz",
     colour="tab:orange",
     complementary_pair=ComplementaryPair("(18)", "14", _complementary_pair),
     sweep=Sweep("R, with Q fixed", "18-19, 24-25", _r_variants),
@@ -258,5 +317,6 @@ SPEC = ModeSpec(
         ("measurement_noise", (1e-3, 1e-3)),
         ("accel_disturbance_scale", 0.0),
         ("scale_factor_noise", 0.0),
+        ("rest_bias_noise", 0.0),
     ),
 )
