@@ -25,10 +25,10 @@ kf_estimator:
       accel_disturbance_scale: 5.0
       accel_disturbance_time: 0.5
       scale_factor_noise: 3.0e-05
-      bias_process_noise: [1.0e-08, 1.0e-08]
-      initial_bias_variance: 0.0001
-      initial_z_bias_variance: 0.1
+      initial_rest_bias_variance: 0.1
       rest_bias_noise: 0.001
       rest_gyro_threshold: 0.03490658503988659
       rest_accel_threshold: 0.5
       rest_time: 1.5
+      bias_process_noise: [1.0e-08, 1.0e-08]
+      initial_bias_variance: 0.0001

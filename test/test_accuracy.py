@@ -97,17 +97,17 @@ def still_then_turning(gyro_bias_deg, seed: int, still: float = 20.0, turning: f
     return t, gyro, accel, np.vstack([np.tile(rec.reference[0], (n, 1)), rec.reference])
 
 
-@pytest.mark.parametrize("mode", ["augmented", "batista"])
+@pytest.mark.parametrize("mode", MODES)
 @pytest.mark.parametrize("bias_deg", [(1.0, -1.5, 1.8), (-1.8, 1.0, -1.5)])
 def test_the_gyro_bias_is_measured_at_rest_on_every_axis(mode, bias_deg):
-    # rest detection (kinematics.rest_detected) and the zero angular rate update (each mode's
-    # _rest_correct): still, the gyro reads its bias, on the axis about gravity too, which the
-    # accelerometer cannot show (augmented: its z bias, which nothing else measures). Measured
-    # (seeds 0, 1) after the 20 s rest, and the error of the 40 s of turning after it: batista every
-    # axis within 0.02 deg/s (without it z 0.6-1.2 deg/s off), 0.07-0.10 deg against 0.15-0.16 without;
-    # augmented within 0.04 deg/s (x, y learnt from the accelerometer too; without it z is the
-    # parameter, 0: 1.5-1.8 deg/s off), 0.07-0.13 deg against 1.34-1.58. Bounds: 0.1 deg/s (2.4 to 5
-    # times the measured), 0.75 of the error.
+    # rest detection (kinematics.rest_detected) and the zero angular rate update: still, the gyro reads
+    # its bias, on the axis about gravity too, which the accelerometer cannot show (scalar: every
+    # bias, which its model has no state for; augmented: z). Measured (seeds 0, 1) after the 20 s rest,
+    # and the error of the 40 s of turning after it: batista every axis within 0.02 deg/s (without it
+    # z 0.6-1.2 deg/s off), 0.07-0.10 deg against 0.15-0.16 without; augmented within 0.04 deg/s (x,
+    # y learnt from the accelerometer too; without it z is the parameter, 0: 1.5-1.8 deg/s off),
+    # 0.07-0.13 deg against 1.34-1.58; scalar within 0.01 deg/s (without: the parameter, 0), 0.05 deg
+    # against 3.5-4.0. Bounds: 0.1 deg/s (2.4 to 10 times the measured), 0.75 of the error.
     for seed in (0, 1):
         t, gyro, accel, truth = still_then_turning(bias_deg, seed)
         end_of_rest, turning = np.searchsorted(t, 20.0) - 1, t >= 20.0

@@ -12,7 +12,6 @@ import math
 import numpy as np
 import pytest
 
-from uav_attitude_est.core import modes
 from uav_attitude_est.core.status import SampleStatus
 from uav_attitude_est.nodes.diagnostics import (
     ERROR,
@@ -272,8 +271,9 @@ def test_node_publishes_its_status_at_1_hz_and_an_error_when_the_input_stops(bag
 @pytest.mark.parametrize(
     ("mode", "bias_axes", "shown"),
     [
-        ("scalar", modes.get("scalar").bias_axes, "[fixed (parameter), fixed (parameter), fixed (parameter)]"),
-        # a mode that estimates x and y only (augmented did, before its z bias was measured at rest)
+        # modes that estimate no bias, and x and y only (scalar and augmented did, before rest detection
+        # measured the others: a mode of one's own may, test/toy_mode.py)
+        ("scalar", "", "[fixed (parameter), fixed (parameter), fixed (parameter)]"),
         ("augmented", "xy", "[0.0573, 0.0573, fixed (parameter)]"),
     ],
 )

@@ -129,10 +129,10 @@ def test_where_the_backward_filter_cannot_start_the_forward_estimate_stands():
 
 
 @pytest.mark.parametrize("mode", ["scalar", "augmented"])
-def test_a_bias_the_mode_does_not_estimate_is_the_parameter_in_the_smoothed_rows_too(mode):
-    # scalar estimates no gyro bias, augmented's z bias only rest measures (no rest here: the body yaws):
-    # that output is the `gyro_bias` parameter, as in the causal rows, although the backward filter
-    # runs with the parameter negated
+def test_a_bias_only_rest_measures_is_the_parameter_in_the_smoothed_rows_of_a_recording_without_rest(mode):
+    # scalar's gyro biases and augmented's z only rest measures (no rest here: the body yaws): that
+    # output is the `gyro_bias` parameter, as in the causal rows, although the backward filter runs
+    # with the parameter negated
     t, gyro, accel, _ = hover_with_bursts(np.radians([2.0, -3.0, 1.0]), seed=3, duration=5.0)
     bias = (0.01, -0.02, 0.03)
     smoothed = estimate(t, gyro, accel, mode=mode, smooth=True, gyro_bias=bias).gyro_bias

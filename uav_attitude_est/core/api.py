@@ -30,8 +30,9 @@ class Estimate:
     taken (leading refused samples: non-finite, or an implausible accelerometer to start from) have
     no estimate: NaN, their status says why. From the first sample taken on every row is finite.
     `gyro_bias` is the bias the filter subtracts from the gyro: its estimate on the axes the mode
-    estimates (`ModeSpec.bias_axes`), the `gyro_bias` parameter on the others (scalar: all three,
-    augmented: z)."""
+    estimates (`ModeSpec.bias_axes`), the `gyro_bias` parameter on the others (a mode of one's own
+    may estimate none); scalar's biases and augmented's z are the parameter until rest detection
+    measures them."""
 
     t: NDArray[np.float64]  # (N,) s
     quaternion: NDArray[np.float64]  # (N, 4) x, y, z, w: IMU to z-up world, zero yaw

@@ -668,3 +668,12 @@ def rest_detected(state, scratch, p, status, dt):
     )
     state.rest_elapsed = state.rest_elapsed + dt if still else 0.0
     return state.rest_elapsed >= p.rest_time
+
+
+@inline
+def bias_at_rest(bias, variance, reading, noise_variance):
+    """One axis's gyro bias measured at rest (`rest_detected`), for the modes that keep it outside their
+    Kalman state (scalar's three, augmented's z): the scalar Kalman update by y = w = b + noise of
+    variance `noise_variance` (rest_bias_noise / dt), returns the new (bias, variance)."""
+    gain = variance / (variance + noise_variance)
+    return bias + gain * (reading - bias), variance - gain * variance

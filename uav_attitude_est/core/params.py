@@ -195,8 +195,8 @@ class CommonParams:
     gyro_bias: tuple[float, float, float] = spec(
         (0.0, 0.0, 0.0),
         "rad/s",
-        "gyro bias (IMU axes): on the axes a mode does not estimate (all in 'scalar', z in 'augmented') "
-        "subtracted as it is and published as the gyro_bias output; on the others the initial bias estimate",
+        "gyro bias (IMU axes): the initial bias estimate; on the axes only rest detection measures (all in "
+        "'scalar', z in 'augmented') subtracted as it is until a rest, and always with rest_bias_noise 0",
         length=3,
     )
 

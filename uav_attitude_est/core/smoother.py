@@ -10,9 +10,10 @@ Applied Optimal Estimation, 1974, sec. 5.2):
 
 x_f, P_f: the forward filter's state after sample k (samples 0..k); x_b, P_b: the backward filter's
 after sample k (samples k..N-1). The fusion works on the mode's whole state (batista: body-axes
-gravity and the three gyro biases, one 6x6 covariance; augmented: angle and bias per axis, its z
-bias, which only rest measures, the backward filter's; scalar: the angle per axis), so a bias that
-one direction has learnt corrects the other's tilt.
+gravity and the three gyro biases, one 6x6 covariance; augmented: angle and bias per axis; scalar:
+the angle per axis), so a bias that one direction has learnt corrects the other's tilt. The biases
+only rest measures (scalar's three, augmented's z) are outside the blocks: the backward filter
+starts from the forward filter's last estimate of them, and the smoothed rows give the backward's.
 
 Time reversal. With tau = -t the kinematics dx/dt = -S(w - b) x (seed eq. 26; the angle
 kinematics of scalar and augmented likewise) become dx/dtau = -S(w' - b') x with w' = -w and
@@ -321,6 +322,8 @@ def _backward_scalar(
         _save_scalar(s, x_b, p_b, 0)
         _combine(s.initialized, x_f, p_f, k, x_b, p_b, sign, True, 1, 1, x, cov, factor, work, vector)
         _load_scalar(x, cov, 0, f)
+        for i in range(3):  # the bias, outside the blocks (measured at rest only): the backward filter's
+            f.bias[i] = -s.bias[i] if s.initialized else q_read.gyro_bias[i]
         scalar.read(f, q_read, out_rp[k], out_q[k], out_b[k], out_cov[k])
 
 
@@ -390,16 +393,19 @@ def reversed_stream(
     return (np.ascontiguousarray(-t[::-1]), np.ascontiguousarray(gyro_reversed), np.ascontiguousarray(accel[::-1]))
 
 
-def _z_bias_from_the_forward(params, backward_params, forward_state):
-    """augmented's z bias, which only rest measures, is not in the fused blocks: the backward filter
-    starts from the forward filter's last estimate of it (negated, in the IMU's axes) and its variance,
-    so that the rests of the whole recording reach every smoothed sample."""
-    z_sign = FLU_FROM_FRD_MATRIX[2, 2] if params.imu_frame == "frd" else 1.0  # FLU z = z_sign * the IMU's
+def _rest_biases_from_the_forward(params, backward_params, forward_state, axes):
+    """The biases only rest measures (scalar's three, augmented's z) are not in the fused blocks: the
+    backward filter starts from the forward filter's last estimate of them (negated, in the IMU's
+    axes) and its variance, so that the rests of the whole recording reach every smoothed sample."""
+    sign = np.diag(FLU_FROM_FRD_MATRIX) if params.imu_frame == "frd" else np.ones(3)  # FLU = sign * IMU
+    if axes == "z":
+        flu, variance = np.array([0.0, 0.0, forward_state["z_bias"]]), float(forward_state["z_bias_variance"])
+    else:
+        flu, variance = np.asarray(forward_state["bias"], float), float(np.max(forward_state["bias_variance"]))
     bias = list(backward_params.gyro_bias)
-    bias[2] = -z_sign * float(forward_state["z_bias"])
-    return dataclasses.replace(
-        backward_params, gyro_bias=tuple(bias), initial_z_bias_variance=float(forward_state["z_bias_variance"])
-    )
+    for i in range(3) if axes == "xyz" else (2,):
+        bias[i] = -sign[i] * float(flu[i])
+    return dataclasses.replace(backward_params, gyro_bias=tuple(bias), initial_rest_bias_variance=variance)
 
 
 def smooth(
@@ -429,8 +435,9 @@ def smooth(
     accepted = np.flatnonzero(status >= 0)
     if len(accepted):
         backward_params = dataclasses.replace(params, gyro_bias=tuple(-np.asarray(params.gyro_bias, dtype=float)))
-        if mode == "augmented":
-            backward_params = _z_bias_from_the_forward(params, backward_params, state[0])
+        if mode in ("scalar", "augmented"):
+            axes = "xyz" if mode == "scalar" else "z"
+            backward_params = _rest_biases_from_the_forward(params, backward_params, state[0], axes)
         state, scratch, fused = (
             np.zeros(1, spec.state_dtype),
             np.zeros(1, spec.scratch_dtype),

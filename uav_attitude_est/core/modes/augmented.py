@@ -18,7 +18,7 @@ Sampled form (per sample, dt from the stamps):
 - at rest (`kinematics.rest_detected`, batista's detector) the gyro reading measures every bias:
   w = b + noise, variance `rest_bias_noise` / dt (the zero angular rate update, `_rest_correct`): on
   x and y H = [0, 1] of each axis's state; z, outside the per-axis states, is a scalar Kalman filter
-  of its own (a constant bias, prior variance `initial_z_bias_variance`) that only rest updates.
+  of its own (a constant bias, prior variance `initial_rest_bias_variance`) that only rest updates.
 """
 
 from __future__ import annotations
@@ -31,13 +31,7 @@ from uav_attitude_est.core import kinematics as km
 from uav_attitude_est.core.jit import inline, njit
 from uav_attitude_est.core.modes import scalar
 from uav_attitude_est.core.modes.contract import ComplementaryPair, ModeSpec, NoiseStatistics, Sweep
-from uav_attitude_est.core.params import (
-    positive,
-    rest_accel_threshold,
-    rest_bias_noise,
-    rest_gyro_threshold,
-    rest_time,
-)
+from uav_attitude_est.core.params import positive
 
 
 @dataclass(frozen=True)
@@ -66,19 +60,10 @@ class AugmentedParams(scalar.ScalarParams):
         "rad^2/s^3", "Q[1,1]: intensity of the gyro bias random walk, [roll (x), pitch (y)]", (1e-8, 1e-8), length=2
     )
     initial_bias_variance: float = positive("rad^2/s^2", "P(0)[1,1]: variance of the initial gyro bias", 1e-4)
-    # Rest detection (issue 8, session 5): what it buys is the z bias, which nothing else here measures
-    # (BROAD's trials start at rest with a z bias of about 0.5 deg/s: its mean error 0.632 -> 0.588 deg);
-    # the x and y biases are learnt from the accelerometer at rest already (within 0.03 deg/s).
-    initial_z_bias_variance: float = positive(
-        "rad^2/s^2",
-        "variance of the initial z-gyro bias (the gyro_bias parameter's z), which only rest detection "
-        "measures: large, so that the first rest sets it (batista's initial_bias_variance)",
-        0.1,
-    )
-    rest_bias_noise: float = rest_bias_noise()
-    rest_gyro_threshold: float = rest_gyro_threshold()
-    rest_accel_threshold: float = rest_accel_threshold()
-    rest_time: float = rest_time()
+    # Rest detection (scalar's fields, issue 8, session 5): what it buys is the z bias, which nothing else
+    # here measures (BROAD's trials start at rest with a z bias of about 0.5 deg/s: its mean error 0.632
+    # -> 0.588 deg); the x and y biases are learnt from the accelerometer at rest already (within 0.03
+    # deg/s). initial_rest_bias_variance is z's prior.
 
 
 STATE = km.record_dtype(
@@ -104,7 +89,7 @@ PARAMS = km.record_dtype(
         ("accel_disturbance_scale", np.float64),
         ("accel_disturbance_time", np.float64),
         ("scale_factor_noise", np.float64),
-        ("initial_z_bias_variance", np.float64),
+        ("initial_rest_bias_variance", np.float64),
         ("rest_bias_noise", np.float64),
         ("rest_gyro_threshold", np.float64),
         ("rest_accel_threshold", np.float64),
@@ -129,7 +114,7 @@ def _start(state, p, measured):
     """The first sample: the inclinometer's angles, the `gyro_bias` parameter, covariance P(0)."""
     state.roll_pitch[0], state.roll_pitch[1] = measured
     state.bias[0], state.bias[1] = p.gyro_bias[0], p.gyro_bias[1]
-    state.z_bias, state.z_bias_variance = p.gyro_bias[2], p.initial_z_bias_variance
+    state.z_bias, state.z_bias_variance = p.gyro_bias[2], p.initial_rest_bias_variance
     state.cov[:, :, :] = 0.0
     for axis in range(2):
         state.cov[axis, 0, 0], state.cov[axis, 1, 1] = p.initial_angle_variance, p.initial_bias_variance
@@ -197,9 +182,9 @@ def _rest_correct(state, scratch, dt, variance):
         c[1, 1] = p11 - gain_bias * p11
     state.roll_pitch[0] = km.wrap_angle(state.roll_pitch[0])
     km.keep_angle_halves(state)
-    gain = state.z_bias_variance / (state.z_bias_variance + variance)
-    state.z_bias += gain * (scratch.w_mean[2] - state.z_bias)
-    state.z_bias_variance -= gain * state.z_bias_variance
+    state.z_bias, state.z_bias_variance = km.bias_at_rest(
+        state.z_bias, state.z_bias_variance, scratch.w_mean[2], variance
+    )
 
 
 @inline

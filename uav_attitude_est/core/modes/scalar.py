@@ -13,8 +13,11 @@ Sampled form (per sample, dt from the stamps):
 - correction: `K = P / (P + R / dt)`, `angle += K (angle_m - angle)` with the roll innovation
   wrapped to [-pi, pi). For small `L dt`, K = 1 - exp(-L dt) + O((L dt)^3): the exact sampled
   continuous filter, whatever the rate. The steady-state gain is the CARE gain (design.py).
-Gyro bias is not estimated: the `gyro_bias` parameter (a calibration) is subtracted, and is the
-`gyro_bias` output.
+The gyro bias is not in the Kalman state: the `gyro_bias` parameter (a calibration) is subtracted
+until rest detection (`kinematics.rest_detected`, batista's detector) measures it: at rest the gyro
+reading is the bias, w = b + noise of variance `rest_bias_noise` / dt, a scalar Kalman filter per
+axis (`kinematics.bias_at_rest`, a constant bias of prior variance `initial_rest_bias_variance`);
+the bias subtracted is the `gyro_bias` output.
 """
 
 from __future__ import annotations
@@ -26,7 +29,17 @@ import numpy as np
 from uav_attitude_est.core import kinematics as km
 from uav_attitude_est.core.jit import inline, njit
 from uav_attitude_est.core.modes.contract import ComplementaryPair, ModeSpec, NoiseStatistics, Sweep
-from uav_attitude_est.core.params import CommonParams, accel_disturbance_scale, accel_disturbance_time, positive, spec
+from uav_attitude_est.core.params import (
+    CommonParams,
+    accel_disturbance_scale,
+    accel_disturbance_time,
+    positive,
+    rest_accel_threshold,
+    rest_bias_noise,
+    rest_gyro_threshold,
+    rest_time,
+    spec,
+)
 
 # Default tuning (issue 8): the inclinometer angles of the accelerometer low-passed in an inertial
 # frame (accel_lowpass_time, 1 s), with a gyro-to-inclinometer crossover of sqrt(Q/R) = 1 rad/s:
@@ -61,12 +74,28 @@ class ScalarParams(CommonParams):
         minimum=0.0,
     )
 
+    # Rest detection (issue 8, session 5): at rest the gyro measures its bias, which this model has no
+    # state for (BROAD's trials start at rest, biases up to 0.5 deg/s: scalar's mean error there 0.806
+    # -> 0.671 deg; px4 0.219 -> 0.149).
+    initial_rest_bias_variance: float = positive(
+        "rad^2/s^2",
+        "variance of the initial gyro bias (the gyro_bias parameter) on the axes only rest detection "
+        "measures (scalar: all three, augmented: z): large, so that the first rest sets it",
+        0.1,
+    )
+    rest_bias_noise: float = rest_bias_noise()
+    rest_gyro_threshold: float = rest_gyro_threshold()
+    rest_accel_threshold: float = rest_accel_threshold()
+    rest_time: float = rest_time()
+
 
 STATE = km.record_dtype(
-    km.INPUT_STATE_FIELDS,
+    km.INPUT_STATE_FIELDS + km.REST_STATE_FIELDS,
     [
         ("roll_pitch", np.float64, 2),  # rad, FLU
         ("cov", np.float64, (2, 2)),  # rad^2, diagonal: the two axes are independent filters
+        ("bias", np.float64, 3),  # rad/s, gyro bias (FLU): the parameter until rest measures it
+        ("bias_variance", np.float64, 3),  # rad^2/s^2
     ]
     + km.ANGLE_HALVES_FIELDS,
 )
@@ -86,6 +115,11 @@ PARAMS = km.record_dtype(
         ("accel_disturbance_scale", np.float64),
         ("accel_disturbance_time", np.float64),
         ("scale_factor_noise", np.float64),
+        ("initial_rest_bias_variance", np.float64),
+        ("rest_bias_noise", np.float64),
+        ("rest_gyro_threshold", np.float64),
+        ("rest_accel_threshold", np.float64),
+        ("rest_time", np.float64),
     ],
 )
 
@@ -95,8 +129,9 @@ def pack(params: ScalarParams) -> np.ndarray:
 
 
 def set_state(state, roll: float, pitch: float, gyro_bias: np.ndarray, accel_norm: float) -> None:
-    """Overwrite the estimate with a given FLU attitude (the gyro bias stays the fixed parameter)."""
+    """Overwrite the estimate with a given FLU attitude and gyro bias."""
     state["roll_pitch"] = roll, pitch
+    state["bias"] = gyro_bias
 
 
 @inline
@@ -113,7 +148,7 @@ def _predict(state, scratch, p, dt):
     Returns the predicted angles."""
     rate, up = scratch.rate, scratch.up
     for i in range(3):
-        rate[i] = scratch.w_mean[i] - p.gyro_bias[i]
+        rate[i] = scratch.w_mean[i] - state.bias[i]
     trig = km.flu_up_from_halves(km.angle_halves(state), up)
     km.rotate_gravity(rate, dt, up, up)
     # the gyro's rate-proportional errors (scale_factor_noise): Q + scale_factor_noise |w|^2
@@ -144,6 +179,10 @@ def step(state, scratch, p, t, gyro, accel):
     A re-initialisation after a gap is a start (no bias is estimated)."""
     status, dt = km.prepare_inputs(state, scratch, p, t, gyro, accel)
     if status == km.STARTED or status == km.REINITIALISED:
+        km.start_rest_detection(state, scratch)
+        if status == km.STARTED:  # a re-initialisation keeps the bias
+            for i in range(3):
+                state.bias[i], state.bias_variance[i] = p.gyro_bias[i], p.initial_rest_bias_variance
         _start(state, p, km.flu_roll_pitch(scratch.a_now))
     elif status >= 0:
         predicted = _predict(state, scratch, p, dt)
@@ -155,6 +194,11 @@ def step(state, scratch, p, t, gyro, accel):
             if status == km.GYRO_SATURATED:
                 for axis in range(2):
                     state.cov[axis, axis] += km.saturation_variance(p, dt)
+        if km.rest_detected(state, scratch, p, status, dt):
+            for i in range(3):
+                state.bias[i], state.bias_variance[i] = km.bias_at_rest(
+                    state.bias[i], state.bias_variance[i], scratch.w_mean[i], p.rest_bias_noise / dt
+                )
     return status
 
 
@@ -165,7 +209,7 @@ def read(state, p, out_roll_pitch, out_quaternion, out_bias, out_cov):
         roll_pitch[0],
         roll_pitch[1],
         km.angle_halves(state),
-        p.gyro_bias,  # not estimated: the parameter it subtracts (FLU; write_outputs_halves turns it back)
+        state.bias,  # the bias it subtracts (FLU; write_outputs_halves turns it back)
         state.cov,
         p.frd,
         out_roll_pitch,
@@ -237,10 +281,15 @@ SPEC = ModeSpec(
     read=read_record,
     run_batch=run_batch,
     noise_parameters=noise_parameters,
-    gyro_bias_variance=lambda state: np.full(3, np.nan),  # a fixed calibration: no variance (api.py)
-    bias_axes="",
+    gyro_bias_variance=lambda state: state["bias_variance"].copy(),
+    bias_axes="xyz",
     colour="tab:blue",
     complementary_pair=ComplementaryPair("(15)", "13", _complementary_pair),
     sweep=Sweep("R/Q ratios", "15-17, 22-23", _ratio_variants),
-    seed_filter=(("measurement_noise", (1e-3, 1e-3)), ("accel_disturbance_scale", 0.0), ("scale_factor_noise", 0.0)),
+    seed_filter=(
+        ("measurement_noise", (1e-3, 1e-3)),
+        ("accel_disturbance_scale", 0.0),
+        ("scale_factor_noise", 0.0),
+        ("rest_bias_noise", 0.0),
+    ),
 )
