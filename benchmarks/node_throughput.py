@@ -1,7 +1,7 @@
 """kf_estimator's throughput and latency beside two trivial rclpy relays, in one run (issue 9, goal 2).
 
     python benchmarks/node_throughput.py [--modes scalar augmented batista] [--rounds 20] [--duration 3]
-                                         [--rates 500 1000 ...] [--domain-id 106]
+                                         [--rates 500 1000 ...] [--domain-id 106] [--control]
 
 On loopback, in a ROS domain of its own: every node under test runs in its own process and
 namespace (kf_estimator in each mode, `node_peers.py object-relay`, `node_peers.py raw-relay`),
@@ -30,7 +30,8 @@ caught, whichever node they fell on. A per-round ratio compares two nodes measur
 and its median over rounds ignores up to half the rounds being disturbed, for either node alike;
 but a tail the node itself causes (a periodic stall, a costlier drain of a backlog) is in most of
 its rounds and moves the median. The quartiles and min-max say how far to trust it; the pooled
-figures stay printed so nothing is hidden.
+figures stay printed so nothing is hidden. `--control` adds a second raw relay, judged the same
+way: identical nodes, so its ratios show what the benchmark itself cannot tell apart.
 """
 
 from __future__ import annotations
@@ -87,17 +88,16 @@ class Proc:
             self.popen.wait(10)
 
 
-READY = {"object_relay": "relay ready", "raw_relay": "relay ready"}  # kf_estimator: "filter ready"
-
-
-def targets(modes: list[str]) -> dict[str, list[str]]:
-    """Name (also its namespace) -> command of each node under test."""
+def targets(modes: list[str], control: bool = False) -> dict[str, list[str]]:
+    """Name (also its namespace) -> command of each node under test; with `control`, a second raw
+    relay (`raw_relay_control`): its ratios to the first are the benchmark's own noise."""
     kf = [str(Path(sys.executable).parent / "kf_estimator"), "--ros-args"]
     reliable = ["-p", "reliability:=reliable", "-p", "qos_depth:=50000"]
     out = {f"kf_{m}": [*kf, "-r", f"__ns:=/kf_{m}", "-p", f"mode:={m}", *reliable] for m in modes}
     peers = [sys.executable, str(HERE / "node_peers.py")]
     out["object_relay"] = [*peers, "object-relay", "--ros-args", "-r", "__ns:=/object_relay"]
-    out["raw_relay"] = [*peers, "raw-relay", "--ros-args", "-r", "__ns:=/raw_relay"]
+    for name in ["raw_relay", "raw_relay_control"][: 1 + control]:
+        out[name] = [*peers, "raw-relay", "--ros-args", "-r", f"__ns:=/{name}"]
     return out
 
 
@@ -275,18 +275,19 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=20, help=f"latency rounds ({LATENCY_ROUND:.0f} s per node each)")
     parser.add_argument("--rates", type=float, nargs="+", default=RATES)
     parser.add_argument("--domain-id", default="106")
+    parser.add_argument("--control", action="store_true", help="a second raw relay, judged like the others")
     args = parser.parse_args()
     os.environ.update(ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", ROS_DOMAIN_ID=args.domain_id)
     os.environ["ROS_LOG_DIR"] = tempfile.mkdtemp(prefix="node_throughput_ros_log_")
     os.environ.pop("ROS_LOCALHOST_ONLY", None)
     print("command: python " + shlex.join(sys.argv), flush=True)
 
-    commands = targets(args.modes)
+    commands = targets(args.modes, args.control)
     procs = {name: Proc(argv) for name, argv in commands.items()}
     receiver, feeders = None, {}
     try:
         for name, proc in procs.items():
-            proc.wait_for(READY.get(name, "filter ready"))
+            proc.wait_for("filter ready" if name.startswith("kf_") else "relay ready")
         receiver = Receiver(list(commands))
         receiver.wait_matched()
         peers = [sys.executable, str(HERE / "node_peers.py"), "feeder-on-request"]
@@ -334,7 +335,8 @@ def main() -> None:
             speed = best[name] / raw_best if raw_best else np.nan  # the raw relay kept up with none of --rates
             p50, p99 = np.median(r["p50_ratios"]), np.median(r["p99_ratios"])
             met = speed >= 0.9 and p50 <= 1.5 and p99 <= 1.5 and r["received"] == r["sent"]
-            verdict = ("met" if met else "not met") if name.startswith("kf_") else ""
+            judged = name.startswith("kf_") or name == "raw_relay_control"
+            verdict = ("met" if met else "not met") if judged else ""
             print(
                 f"{name:16s}{best[name]:11.0f}{speed:7.2f}{r['p50']:9.2f}{r['p50'] / raw['p50']:7.2f}"
                 f"{r['p99']:9.2f}{r['p99'] / raw['p99']:7.2f}{p50:11.2f}{p99:11.2f}  {verdict}"
