@@ -35,12 +35,13 @@ import sys
 from pathlib import Path
 
 # numba imports `coverage` at its own import whenever it is installed (colcon-core brings it, through
-# pytest-cov), only to report the lines it compiles to a coverage measurement. Every measurement
-# (`coverage run`, pytest-cov, COVERAGE_PROCESS_START) imports coverage before the code it measures,
-# so if it is not imported yet nothing is measuring: numba is then imported as if coverage were not
-# installed, which saves 0.04-0.08 s of CPU on every start (issue 9, BENCHMARKS.md "Node start-up").
-# `import coverage` afterwards works as always (test_package_layout.py).
-_COVERAGE_HIDDEN = "coverage" not in sys.modules
+# pytest-cov), only to report the lines it compiles to a running coverage measurement, which it does
+# only with NUMBA_JIT_COVERAGE=1. Every measurement (`coverage run`, pytest-cov, COVERAGE_PROCESS_START)
+# imports coverage before the code it measures, so if it is not imported yet nothing is measuring:
+# numba is then imported as if coverage were not installed, which saves 0.04-0.08 s of CPU on every
+# start (issue 9, BENCHMARKS.md "Node start-up"). `import coverage` afterwards works as always
+# (test_package_layout.py).
+_COVERAGE_HIDDEN = "coverage" not in sys.modules and not os.environ.get("NUMBA_JIT_COVERAGE")
 if _COVERAGE_HIDDEN:
     sys.modules["coverage"] = None  # an import of it raises ImportError, as when it is not installed
 try:
