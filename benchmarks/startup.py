@@ -1,6 +1,7 @@
 """Start-up of kf_estimator: when it answers graph and parameter requests, when its filter is ready.
 
-Run by hand: `python benchmarks/startup.py [--mode batista] [--source DIR ...] [--warm-runs N] [--breakdown]`. For
+Run by hand: `python benchmarks/startup.py [--mode batista] [--source DIR ...] [--warm-runs N] [--breakdown]
+[--probe-announce S] [--no-pyc]`. For
 each source tree (default: this repository) it starts `python -m uav_attitude_est.nodes.kf_estimator`
 from that tree: first with an empty numba cache (a fresh NUMBA_CACHE_DIR: the first start after an
 install, everything compiled), then N times (default 1) with the cache that run wrote (every later
@@ -38,6 +39,10 @@ from its cache) apart from the cache load itself. The probe's DDS discovery is i
 in the node's stages: `published` cannot come before `matched` (the node has no sample before), so a
 start with `matched` after `compiled` is discovery-bound, and its node figure is `woken`.
 
+DDS discovery: here the probe often learns of the node only at its own next announcement, 3.5 s
+after the spawn (`matched`); `--probe-announce 0.1` gives the probe's process (not the node's) a
+Fast DDS profile with which it announces itself every 0.1 s, so that the node finds it at once.
+
 The node runs without PYTHONDONTWRITEBYTECODE (unless `--no-pyc`): an installed package has its
 bytecode (`pip install` and colcon write it; a first run of an editable install writes it), and
 without it every start compiles the package's sources again (about 0.05 s of CPU).
@@ -67,6 +72,7 @@ LOG_LINE = re.compile(r"\[INFO\] \[(?P<stamp>[\d.]+)\] \[kf_estimator\]: (?P<tex
 
 
 WRITE_PYC = True  # main(): False with --no-pyc
+PROBE_PROFILE = ""  # main(): the probe's Fast DDS profile with --probe-announce
 
 
 def _environment(cache: str) -> dict[str, str]:
@@ -76,7 +82,25 @@ def _environment(cache: str) -> dict[str, str]:
     env.pop("ROS_LOCALHOST_ONLY", None)
     if WRITE_PYC:
         env.pop("PYTHONDONTWRITEBYTECODE", None)
+    if PROBE_PROFILE:  # the probe's alone
+        env.pop("FASTRTPS_DEFAULT_PROFILES_FILE", None)
     return env
+
+
+# Fast DDS announces a participant every 3 s after its first burst; a new participant whose own
+# announcements do not reach the probe (one start in two here, BENCHMARKS.md) is found at the probe's
+# next one. This profile, for the probe's process alone, makes the probe announce itself more often.
+ANNOUNCE_PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <participant profile_name="startup_probe" is_default_profile="true">
+      <rtps><builtin><discovery_config>
+        <leaseAnnouncement><sec>0</sec><nanosec>{nanosec}</nanosec></leaseAnnouncement>
+      </discovery_config></builtin></rtps>
+    </participant>
+  </profiles>
+</dds>
+"""
 
 
 # numba imported as the tree's core/jit.py imports it (the stage scripts import it on its own, to
@@ -281,9 +305,17 @@ def main() -> None:
     parser.add_argument("--warm-runs", type=int, default=1, help="warm starts per source (default 1)")
     parser.add_argument("--breakdown", action="store_true", help="each start's stages (module docstring)")
     parser.add_argument("--no-pyc", action="store_true", help="keep PYTHONDONTWRITEBYTECODE for the node")
+    parser.add_argument(
+        "--probe-announce", type=float, metavar="S", help="the probe announces itself every S s (< 1; ANNOUNCE_PROFILE)"
+    )
     args = parser.parse_args()
-    global WRITE_PYC
+    global WRITE_PYC, PROBE_PROFILE
     WRITE_PYC = not args.no_pyc
+    if args.probe_announce:
+        profile = Path(tempfile.mkdtemp(prefix="startup_probe_")) / "probe_profile.xml"
+        profile.write_text(ANNOUNCE_PROFILE.format(nanosec=round(args.probe_announce * 1e9)))
+        PROBE_PROFILE = os.environ["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(profile)
+        print(f"the probe announces itself every {args.probe_announce:g} s (Fast DDS profile {profile})")
     sources = args.source or [ROOT]
     pyc = "written and used" if WRITE_PYC or not os.environ.get("PYTHONDONTWRITEBYTECODE") else "not written"
     print(f"kf_estimator mode {args.mode}, IMU at {RATE:g} Hz from the spawn; seconds from the spawn; bytecode {pyc}")
