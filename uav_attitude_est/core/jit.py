@@ -100,9 +100,10 @@ def load_blas_module() -> None:
     submodule (numpy.f2py, ...): 0.2 s of CPU on a start, a fifth of a warm node start (issue 9,
     BENCHMARKS.md "Node start-up"). The module itself, a Cython extension, needs nothing of its
     package: loaded here from its file and put in `sys.modules` under its own name, the import in
-    numba's check finds it, and so do numba's BLAS and LAPACK wrappers (they look the functions up
-    in it by its name). It is the same module: BLAS is really there for any compiled function that
-    uses it, and `import scipy.linalg` later works as always (test_package_layout.py). The one
+    numba's check finds it, and so do numba's BLAS wrappers (they look the functions up in it by
+    its name; LAPACK's, in scipy.linalg.cython_lapack, import their module as usual when used). It
+    is the same module: BLAS is really there for any compiled function that uses it, and `import
+    scipy.linalg` later works as always (test_package_layout.py). The one
     difference: `scipy.linalg.cython_blas` is then not an attribute of the package (`import
     scipy.linalg.cython_blas as blas` gives it). If the file is not where scipy keeps it, nothing
     is done and numba imports it as usual.
