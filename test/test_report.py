@@ -123,9 +123,9 @@ def test_the_lines_drawn_are_the_estimates(tmp_path, monkeypatch, capsys):
         np.testing.assert_array_equal(lines["reference"][1], np.degrees(drawn_truth))
         np.testing.assert_array_equal(lines["inclinometer (eqs. 1-2)"][1], np.degrees(inclinometer))
     for axis, lines in enumerate(plotted.figures["gyro_bias.png"]):  # one axes per gyro axis, deg/s
-        np.testing.assert_array_equal(lines["batista"][1], np.degrees(estimates["batista"].gyro_bias[:, axis]))
-        # augmented estimates x and y; its z output is the constant parameter, not drawn as an estimate
-        assert ("augmented" in lines) == (axis < 2) and "scalar" not in lines
+        # every built-in mode estimates every axis (scalar's, and augmented's z, at rest only): all drawn
+        for mode in MODES:
+            np.testing.assert_array_equal(lines[mode][1], np.degrees(estimates[mode].gyro_bias[:, axis]))
     (errors,) = plotted.figures["inclination_error.png"]
     label = next(name for name in errors if name.startswith("batista"))
     expected = np.degrees(inclination_error(estimates["batista"].quaternion, reference))
