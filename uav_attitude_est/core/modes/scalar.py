@@ -76,7 +76,7 @@ class ScalarParams(CommonParams):
 
     # Rest detection (issue 8, session 5): at rest the gyro measures its bias, which this model has no
     # state for (BROAD's trials start at rest, biases up to 0.5 deg/s: scalar's mean error there 0.806
-    # -> 0.671 deg; px4 0.219 -> 0.149).
+    # -> 0.675 deg; px4 0.219 -> 0.147; dfjimu and justa unchanged, README's ablation).
     initial_rest_bias_variance: float = positive(
         "rad^2/s^2",
         "variance of the initial gyro bias (the gyro_bias parameter) on the axes only rest detection "
@@ -176,7 +176,7 @@ def _correct(state, scratch, p, dt, predicted, innovation):
 @inline
 def step(state, scratch, p, t, gyro, accel):
     """One sample; returns its SampleStatus code (core/status.py; negative: refused, state unchanged).
-    A re-initialisation after a gap is a start (no bias is estimated)."""
+    A re-initialisation after a gap is a start that keeps the bias (and its variance)."""
     status, dt = km.prepare_inputs(state, scratch, p, t, gyro, accel)
     if status == km.STARTED or status == km.REINITIALISED:
         km.start_rest_detection(state, scratch)
