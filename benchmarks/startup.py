@@ -114,6 +114,22 @@ if hidden:
     del sys.modules["coverage"]
 """
 
+# The imports of a node's start, in the order the node's module makes them (numpy, rclpy.node, then the
+# package, which imports numba: here apart, NUMBA_IMPORT), each followed by the script's stamp
+IMPORT_STAGES = (
+    """
+stage("interpreter")
+import numpy
+stage("numpy")
+import rclpy, rclpy.node, sensor_msgs.msg
+stage("rclpy")
+NUMBA_IMPORT
+stage("numba")
+from uav_attitude_est.nodes import kf_estimator
+stage("package")
+"""
+).replace("NUMBA_IMPORT", NUMBA_IMPORT)
+
 # The node's main() with a stamp (wall clock, process CPU) printed at each stage of its start. The
 # imports come in the order the node's module makes them (numpy, rclpy.node, then the package, which
 # imports numba); the subclass only adds the stamps.
@@ -122,15 +138,7 @@ import sys, time
 def stage(name):  # one write: the compile thread's stamp must not split another line
     sys.stdout.write(f"startup-stage {name} {time.time():.6f} {time.process_time():.6f}\\n")
     sys.stdout.flush()
-stage("interpreter")
-import numpy
-stage("numpy")
-import rclpy.node, sensor_msgs.msg
-stage("rclpy")
-NUMBA_IMPORT
-stage("numba")
-from uav_attitude_est.nodes import kf_estimator
-stage("package")
+IMPORT_STAGES
 
 class Traced(kf_estimator.KfEstimator):
     def __init__(self):
@@ -151,7 +159,7 @@ class Traced(kf_estimator.KfEstimator):
         super()._on_compiled()
 
 sys.exit(kf_estimator.run_node(Traced, kf_estimator.NAME, sys.argv))
-""".replace("NUMBA_IMPORT", NUMBA_IMPORT)
+""".replace("IMPORT_STAGES", IMPORT_STAGES)
 TRACED = ("interpreter", "numpy", "rclpy", "numba", "package", "rclpy.init", "node", "compiled", "woken", "published")
 STAGE_LINE = re.compile(r"startup-stage (?P<name>\S+) (?P<wall>[\d.]+) (?P<cpu>[\d.]+)")
 
@@ -255,15 +263,7 @@ CPU_TO_NODE = """
 import sys, time
 def stage(name):
     print(name, time.process_time(), time.thread_time())
-stage("interpreter")
-import numpy
-stage("numpy")
-import rclpy, rclpy.node, sensor_msgs.msg
-stage("rclpy")
-NUMBA_IMPORT
-stage("numba")
-from uav_attitude_est.nodes import kf_estimator
-stage("package")
+IMPORT_STAGES
 rclpy.init()
 stage("rclpy.init")
 compile_thread = kf_estimator.KfEstimator._compile
@@ -277,7 +277,7 @@ compile_thread(node, node.config.mode)
 stage("cache load")
 node.destroy_node()
 rclpy.shutdown()
-""".replace("NUMBA_IMPORT", NUMBA_IMPORT)
+""".replace("IMPORT_STAGES", IMPORT_STAGES)
 CPU_STAGES = ("interpreter", "numpy", "rclpy", "numba", "package", "rclpy.init", "node", "numba contexts", "cache load")
 
 
