@@ -1,4 +1,4 @@
-"""The processes around the node under test in benchmarks/node_throughput.py (run by it, not by hand).
+"""The processes around a node under test (run by node_throughput.py, node_callbacks.py, node_memory.py).
 
     python benchmarks/node_peers.py feeder-on-request TOPIC   # per stdin line "RATE COUNT": COUNT Imu at RATE Hz
     python benchmarks/node_peers.py faulty-feeder TOPIC RATE COUNT FAULT_PROBABILITY SEED   # once, with faults
@@ -22,11 +22,11 @@ import random
 import struct
 import sys
 import time
-from typing import Any
 
 import rclpy
 from geometry_msgs.msg import Quaternion, QuaternionStamped, Vector3, Vector3Stamped
 from rclpy.node import Node
+from rclpy.publisher import Publisher
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
 from sensor_msgs.msg import Imu
@@ -91,7 +91,7 @@ def _inject(data: bytearray, fault: str, body: int, ns: int, last_ns: int) -> in
     return ns
 
 
-def _matched_publisher(topic: str) -> tuple[Node, Any]:
+def _matched_publisher(topic: str) -> tuple[Node, Publisher]:
     """A node and its reliable Imu publisher on `topic`, once a subscriber has matched."""
     rclpy.init()
     node = Node("bench_feeder")
@@ -105,7 +105,7 @@ def _matched_publisher(topic: str) -> tuple[Node, Any]:
     return node, publisher
 
 
-def _send(publisher: Any, rate: float, count: int, fault_probability: float = 0.0, seed: int = 0) -> str:
+def _send(publisher: Publisher, rate: float, count: int, fault_probability: float = 0.0, seed: int = 0) -> str:
     """Publish `count` serialized Imu messages at `rate`, each stamped with the time it is sent;
     with `fault_probability`, a sample after a sane one is a fault (FAULTS, uniformly), counted.
     The report: how far behind schedule it ended, the faults injected."""
