@@ -90,15 +90,30 @@ def rotate_gravity(rate, dt, v, out):
     """A world-fixed vector in body axes after turning at constant `rate` (rad/s) for `dt` s.
 
     Solves dv/dt = -S(rate) v (seed eq. 26, first block) exactly: v(dt) = exp(-S(rate) dt) v,
-    by Rodrigues' formula. `out` may be `v`.
+    by Rodrigues' formula. `out` may be `v`. Returns the turn (u = -rate dt and Rodrigues'
+    coefficients), for `turn_vector` to turn other vectors by it without computing it again.
     """
-    ux, uy, uz, s, c = _rodrigues_coefficients(rate, dt)
-    _rodrigues_turn(ux, uy, uz, s, c, v, out)
+    turn = _rodrigues_coefficients(rate, dt)
+    turn_vector(turn, v, out)
+    return turn
+
+
+@njit
+def turn_of(rate, dt):
+    """The turn over dt at constant `rate` (rad/s) as `rotate_gravity` returns it, for `turn_vector`."""
+    return _rodrigues_coefficients(rate, dt)
+
+
+@njit
+def turn_vector(turn, v, out):
+    """out = (I + s S(u) + c S(u)^2) v, `turn` = (u, s, c) as `rotate_gravity` returns it; `out` may be `v`."""
+    _rodrigues_turn(turn, v, out)
 
 
 @inline
-def _rodrigues_turn(ux, uy, uz, s, c, v, out):
-    """out = (I + s S(u) + c S(u)^2) v (`_rodrigues_coefficients`); `out` may be `v`."""
+def _rodrigues_turn(turn, v, out):
+    """`turn_vector`, inline (a separate njit function and an inlined copy may fuse multiply-adds apart)."""
+    ux, uy, uz, s, c = turn
     # u x v and u x (u x v)
     cx, cy, cz = uy * v[2] - uz * v[1], uz * v[0] - ux * v[2], ux * v[1] - uy * v[0]
     ccx, ccy, ccz = uy * cz - uz * cy, uz * cx - ux * cz, ux * cy - uy * cx
@@ -533,14 +548,6 @@ def disturbance_factor(state, p, dt, accel, direction, magnitude):
     return 1.0 + state.disturbance / (scale * scale)
 
 
-@inline
-def rotate_gravity_pair(rate, dt, v, w):
-    """`rotate_gravity` of two world-fixed vectors in place, by the same rotation (computed once)."""
-    ux, uy, uz, s, c = _rodrigues_coefficients(rate, dt)
-    _rodrigues_turn(ux, uy, uz, s, c, v, v)
-    _rodrigues_turn(ux, uy, uz, s, c, w, w)
-
-
 # The second-order low-pass's damping ratio: Butterworth's (maximally flat), as VQF's (sec. 3.2 of
 # Laidig & Seel 2023). Measured against a critically damped cascade of the same delay (damping 1), with
 # offline VQF's bias given and the low-pass trusted fully, T = 3 s: BROAD's slow translation 0.30
@@ -549,14 +556,15 @@ _LOWPASS_DAMPING = 1.0 / math.sqrt(2.0)
 
 
 @inline
-def lowpass_accel(state, scratch, p, rate, dt):
+def lowpass_accel(state, scratch, p, turn, dt):
     """Low-pass of the accelerometer in an inertial frame, into `scratch.a_measured` (body axes).
 
     Linear accelerations are what corrupts the accelerometer's gravity direction; in an inertial
     frame they average out (they are the derivative of a bounded velocity) while gravity stays
     fixed. So the reading is filtered there, not in body axes, where turning would smear gravity
     too: the filter's state, kept in body axes, is first turned with the body by the filter's own
-    bias-corrected `rate` over the interval (exactly as gravity, `rotate_gravity`), then moved by
+    bias-corrected rate over the interval, exactly as gravity (`turn_vector`; `turn` is the interval's
+    turn as the prediction's `rotate_gravity` returned it, or `turn_of(rate, dt)`), then moved by
     the reading a_k, held over the interval (the exact discretization of the continuous filter:
     rate independent). T = `accel_lowpass_time` is the low-pass's mean delay (the centroid of its
     impulse response, its group delay at 0 Hz), whatever `accel_lowpass_order`:
@@ -584,10 +592,11 @@ def lowpass_accel(state, scratch, p, rate, dt):
         return
     lowpass, derivative, a_now = state.a_lowpass, state.a_lowpass_rate, scratch.a_now
     second_order = p.accel_lowpass_order == 2
-    if second_order:
-        rotate_gravity_pair(rate, dt, lowpass, derivative)
+    if second_order:  # inline, as before: a call of the njit turn_vector here fuses multiply-adds apart (1 ulp)
+        _rodrigues_turn(turn, lowpass, lowpass)
+        _rodrigues_turn(turn, derivative, derivative)
     else:
-        rotate_gravity(rate, dt, lowpass, lowpass)
+        turn_vector(turn, lowpass, lowpass)
     state.lowpass_elapsed += dt
     if scratch.accel_plausible:
         if second_order and state.lowpass_elapsed >= time_constant:

@@ -122,13 +122,14 @@ def _start(state, p, measured):
 
 @inline
 def _predict(state, scratch, p, dt):
-    """Turn 'up' by the mean rate minus the bias; P = F P F^T + Qd per axis. Returns the predicted angles."""
+    """Turn 'up' by the mean rate minus the bias; P = F P F^T + Qd per axis. Returns the predicted
+    angles and the turn (`kinematics.rotate_gravity`)."""
     rate, up = scratch.rate, scratch.up
     rate[0] = scratch.w_mean[0] - state.bias[0]
     rate[1] = scratch.w_mean[1] - state.bias[1]
     rate[2] = scratch.w_mean[2] - state.z_bias
     trig = km.flu_up_from_halves(km.angle_halves(state), up)
-    km.rotate_gravity(rate, dt, up, up)
+    turn = km.rotate_gravity(rate, dt, up, up)  # the low-pass turns by it too (lowpass_accel)
     # the gyro's rate-proportional errors (scale_factor_noise): q_angle + scale_factor_noise |w|^2
     extra = p.scale_factor_noise * (rate[0] * rate[0] + rate[1] * rate[1] + rate[2] * rate[2])
     for axis in range(2):
@@ -138,7 +139,7 @@ def _predict(state, scratch, p, dt):
         p01 = c[0, 1] - dt * c[1, 1] - q_bias * dt * dt / 2.0
         p11 = c[1, 1] + q_bias * dt
         c[0, 0], c[0, 1], c[1, 0], c[1, 1] = p00, p01, p01, p11
-    return km.flu_roll_pitch_near(up, state.roll_pitch, trig)
+    return km.flu_roll_pitch_near(up, state.roll_pitch, trig), turn
 
 
 @inline
@@ -208,8 +209,8 @@ def step(state, scratch, p, t, gyro, accel):
     elif status == km.REINITIALISED:
         _reinitialise(state, p, km.flu_roll_pitch(scratch.a_now))
     elif status >= 0:
-        predicted = _predict(state, scratch, p, dt)
-        km.lowpass_accel(state, scratch, p, scratch.rate, dt)
+        predicted, turn = _predict(state, scratch, p, dt)
+        km.lowpass_accel(state, scratch, p, turn, dt)
         if status == km.UPDATED:
             _correct(state, scratch, p, dt, predicted, km.flu_innovations(scratch.a_measured, scratch.up, predicted))
         else:  # correction skipped (status.py): the prediction is the estimate

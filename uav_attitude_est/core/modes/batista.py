@@ -319,7 +319,7 @@ def step(state, scratch, p, t, gyro, accel):
     elif status >= 0:
         for i in range(3):
             scratch.rate[i] = scratch.w_mean[i] - state.bias[i]
-        km.lowpass_accel(state, scratch, p, scratch.rate, dt)
+        km.lowpass_accel(state, scratch, p, km.turn_of(scratch.rate, dt), dt)
         _transition(scratch, dt, scratch.a_mean if p.accel_lowpass_time <= 0.0 else scratch.a_measured)
         _predict(state, scratch, p, dt)
         # otherwise the correction is skipped (status.py) and P- stays the covariance

@@ -145,17 +145,17 @@ def _start(state, p, measured):
 @inline
 def _predict(state, scratch, p, dt):
     """Turn the 'up' direction by the bias-corrected mean rate; P += (Q + scale_factor_noise |w|^2) dt.
-    Returns the predicted angles."""
+    Returns the predicted angles and the turn (`kinematics.rotate_gravity`)."""
     rate, up = scratch.rate, scratch.up
     for i in range(3):
         rate[i] = scratch.w_mean[i] - state.bias[i]
     trig = km.flu_up_from_halves(km.angle_halves(state), up)
-    km.rotate_gravity(rate, dt, up, up)
+    turn = km.rotate_gravity(rate, dt, up, up)  # the low-pass turns by it too (lowpass_accel)
     # the gyro's rate-proportional errors (scale_factor_noise): Q + scale_factor_noise |w|^2
     extra = p.scale_factor_noise * (rate[0] * rate[0] + rate[1] * rate[1] + rate[2] * rate[2])
     for axis in range(2):
         state.cov[axis, axis] = state.cov[axis, axis] + (p.angle_process_noise[axis] + extra) * dt
-    return km.flu_roll_pitch_near(up, state.roll_pitch, trig)
+    return km.flu_roll_pitch_near(up, state.roll_pitch, trig), turn
 
 
 @inline
@@ -185,8 +185,8 @@ def step(state, scratch, p, t, gyro, accel):
                 state.bias[i], state.bias_variance[i] = p.gyro_bias[i], p.initial_rest_bias_variance
         _start(state, p, km.flu_roll_pitch(scratch.a_now))
     elif status >= 0:
-        predicted = _predict(state, scratch, p, dt)
-        km.lowpass_accel(state, scratch, p, scratch.rate, dt)
+        predicted, turn = _predict(state, scratch, p, dt)
+        km.lowpass_accel(state, scratch, p, turn, dt)
         if status == km.UPDATED:
             _correct(state, scratch, p, dt, predicted, km.flu_innovations(scratch.a_measured, scratch.up, predicted))
         else:  # correction skipped (status.py): the prediction is the estimate
