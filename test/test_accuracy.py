@@ -59,7 +59,7 @@ def yawing_tilted_body_translating(rate: float, frequency: float = 1.0, amplitud
 @pytest.mark.parametrize("rate", [100.0, 1000.0])
 @pytest.mark.parametrize("order", [1, 2])
 def test_the_accelerometer_lowpass_attenuates_a_translation_as_its_transfer_function_while_turning(order, rate):
-    # The low-pass runs in an inertial frame (kinematics.lowpass_accel): on a body yawing at 1 rad/s
+    # The low-pass runs in an inertial frame (accel_lowpass.lowpass_accel): on a body yawing at 1 rad/s
     # the world-fixed 1 Hz push is attenuated by |H(i w)| of the continuous filter, whatever the
     # rate: first order 1/|1 + i w T|, second-order Butterworth 1/sqrt(1 + (w / w_c)^4) with
     # w_c = sqrt(2) / T (mean delay T): 0.157 and 0.050 at T = 1 s. The estimate is read through the
@@ -100,7 +100,7 @@ def still_then_turning(gyro_bias_deg, seed: int, still: float = 20.0, turning: f
 @pytest.mark.parametrize("mode", MODES)
 @pytest.mark.parametrize("bias_deg", [(1.0, -1.5, 1.8), (-1.8, 1.0, -1.5)])
 def test_the_gyro_bias_is_measured_at_rest_on_every_axis(mode, bias_deg):
-    # rest detection (kinematics.rest_detected) and the zero angular rate update: still, the gyro reads
+    # rest detection (rest_detection.rest_detected) and the zero angular rate update: still, the gyro reads
     # its bias, on the axis about gravity too, which the accelerometer cannot show (scalar: every
     # bias, which its model has no state for; augmented: z). Measured (seeds 0, 1) after the 20 s rest,
     # and the error of the 40 s of turning after it: batista every axis within 0.02 deg/s (without it

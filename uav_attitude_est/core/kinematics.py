@@ -17,7 +17,7 @@ Discretization, common to all filters (see each filter for its covariance):
   independent for the sensor it assumes. Measured on the real recordings (BENCHMARKS.md), 'ending'
   is the better description of their IMUs: 'trapezoid' puts every sample half an interval late.
 - The accelerometer measurement a_k corrects the state at t_k: as it is, or low-passed in an
-  inertial frame (`accel_lowpass_time`, `lowpass_accel`).
+  inertial frame (`accel_lowpass_time`, `accel_lowpass.lowpass_accel`).
 """
 
 from __future__ import annotations
@@ -107,11 +107,11 @@ def turn_of(rate, dt):
 @njit
 def turn_vector(turn, v, out):
     """out = (I + s S(u) + c S(u)^2) v, `turn` = (u, s, c) as `rotate_gravity` returns it; `out` may be `v`."""
-    _rodrigues_turn(turn, v, out)
+    rodrigues_turn(turn, v, out)
 
 
 @inline
-def _rodrigues_turn(turn, v, out):
+def rodrigues_turn(turn, v, out):
     """`turn_vector`, inline (a separate njit function and an inlined copy may fuse multiply-adds apart)."""
     ux, uy, uz, s, c = turn
     # u x v and u x (u x v)
@@ -366,7 +366,7 @@ INPUT_STATE_FIELDS = [
     ("a_lowpass", np.float64, 3),  # m/s^2, accelerometer low-passed in an inertial frame, body axes (FLU)
     ("a_lowpass_rate", np.float64, 3),  # m/s^3, a second-order low-pass's derivative (inertial frame), body axes (FLU)
     ("lowpass_elapsed", np.float64),  # s since the first sample, for the low-pass's start (mean)
-    ("disturbance", np.float64),  # m^2/s^4: mean square of the accelerometer's innovation (disturbance_factor)
+    ("disturbance", np.float64),  # m^2/s^4: mean square of the accel innovation (accel_lowpass.disturbance_factor)
     # (dt, T, 1 - exp(-dt / T)) of the last interval, for `first_order_weight`: the accelerometer
     # low-pass's (T = accel_lowpass_time) and the disturbance average's (T = accel_disturbance_time)
     ("lowpass_weight", np.float64, 3),
@@ -388,7 +388,7 @@ COMMON_PARAMS_FIELDS = [
     ("gyro_bias", np.float64, 3),  # rad/s, FLU axes (turned once here, not in every step)
     ("gyro_ending", np.bool_),  # gyro_interval == 'ending'
     ("accel_lowpass_time", np.float64),  # s, 0: the accelerometer as it is
-    ("accel_lowpass_order", np.int64),  # 1: first order; 2: second-order Butterworth (lowpass_accel)
+    ("accel_lowpass_order", np.int64),  # 1: first order; 2: second-order Butterworth (accel_lowpass.lowpass_accel)
     ("accel_min_sq", np.float64),  # (m/s^2)^2: |a|^2 below it is implausible (ACCEL_MIN_G * gravity)^2
     ("accel_max_sq", np.float64),  # (m/s^2)^2: |a|^2 above it is implausible (accel_max_g * gravity)^2
     ("gyro_range", np.float64),  # rad/s: |w| at or above it on an axis is saturated
@@ -449,7 +449,7 @@ def prepare_inputs(state, scratch, p, t, gyro, accel):
     clipped to +-gyro_range; an implausible accelerometer reading is replaced by the last plausible
     one (`accel_plausible` False), so nothing from it reaches the model; a saturated sample restarts
     the low-pass (it was turned with the clipped rate): from its reading, or from the next plausible
-    one (`lowpass_accel`). A refused sample (negative status) changes nothing.
+    one (`accel_lowpass.lowpass_accel`). A refused sample (negative status) changes nothing.
     """
     if not math.isfinite(t):
         return NOT_FINITE, 0.0
@@ -520,169 +520,3 @@ def saturation_variance(p, dt):
     (gyro_range dt) is taken as its standard deviation, so the next corrections trust the
     accelerometer again rather than the integrated gyro."""
     return (p.gyro_range * dt) ** 2
-
-
-@njit
-def disturbance_factor(state, p, dt, accel, direction, magnitude):
-    """The factor 1 + D / s^2 of the accelerometer's noise (`accel_disturbance_scale` s; 1 when
-    s = 0), D updated first: the adaptive measurement noise of every mode (`p` a mode's packed
-    record with the fields `accel_disturbance_scale` and `accel_disturbance_time`).
-
-    Linear accelerations are not white noise of a fixed intensity: they come in bursts. Their power
-    is measured by the innovation of the raw reading, `accel - magnitude * direction` (the
-    predicted gravity reaction in body axes: batista's x1, or g times the predicted 'up' of scalar
-    and augmented), averaged by a first-order low-pass (time constant `accel_disturbance_time`);
-    where it is large the accelerometer is trusted less: innovation-based adaptive estimation of
-    the measurement noise (Mehra, IEEE Trans. Automatic Control 15(2), 1970). Near hover with a
-    converged filter D is the accelerometer's noise, far below s^2, and nothing changes.
-    """
-    scale = p.accel_disturbance_scale
-    if scale <= 0.0:
-        return 1.0
-    r0 = accel[0] - magnitude * direction[0]
-    r1 = accel[1] - magnitude * direction[1]
-    r2 = accel[2] - magnitude * direction[2]
-    squared = min(r0 * r0 + r1 * r1 + r2 * r2, 1e6)  # (1000 m/s^2)^2: finite even with accel_max_g = inf
-    weight = first_order_weight(state.disturbance_weight, dt, p.accel_disturbance_time)
-    state.disturbance += weight * (squared - state.disturbance)
-    return 1.0 + state.disturbance / (scale * scale)
-
-
-# The second-order low-pass's damping ratio: Butterworth's (maximally flat), as VQF's (sec. 3.2 of
-# Laidig & Seel 2023). Measured against a critically damped cascade of the same delay (damping 1), with
-# offline VQF's bias given and the low-pass trusted fully, T = 3 s: BROAD's slow translation 0.30
-# against 0.46 deg (the sharper cut-off), the other trials within 0.04.
-_LOWPASS_DAMPING = 1.0 / math.sqrt(2.0)
-
-
-@inline
-def lowpass_accel(state, scratch, p, turn, dt):
-    """Low-pass of the accelerometer in an inertial frame, into `scratch.a_measured` (body axes).
-
-    Linear accelerations are what corrupts the accelerometer's gravity direction; in an inertial
-    frame they average out (they are the derivative of a bounded velocity) while gravity stays
-    fixed. So the reading is filtered there, not in body axes, where turning would smear gravity
-    too: the filter's state, kept in body axes, is first turned with the body by the filter's own
-    bias-corrected rate over the interval, exactly as gravity (`turn_vector`; `turn` is the interval's
-    turn as the prediction's `rotate_gravity` returned it, or `turn_of(rate, dt)`), then moved by
-    the reading a_k, held over the interval (the exact discretization of the continuous filter:
-    rate independent). T = `accel_lowpass_time` is the low-pass's mean delay (the centroid of its
-    impulse response, its group delay at 0 Hz), whatever `accel_lowpass_order`:
-    - 1: first order, y' = (a - y) / T: y <- y + (1 - exp(-dt / T)) (a_k - y).
-    - 2: second-order Butterworth, y'' = w^2 (a - y) - 2 zeta w y', zeta = 1/sqrt(2), w = 2 zeta / T
-      (so the delay 2 zeta / w is T; VQF's `tauAcc` filter, Laidig & Seel, Information Fusion 91,
-      2023, sec. 3.2). State (y, y'), both vectors of the inertial frame (both turned); with
-      e = y - a_k, (e, y') <- exp(A dt) (e, y'), A = [[0, 1], [-w^2, -2 zeta w]], in closed form
-      (`_butterworth_transition`). It falls off at 40 dB/decade against 20: a linear
-      acceleration of a few seconds' period (a slow translation) is attenuated several times more
-      for the same delay.
-    For the first T seconds y is the running mean of the samples so far (y' = 0): the start is not
-    the first sample's noise and linear acceleration alone (the initialisation from the first
-    samples). An implausible reading (status.py) is not a measurement: y is only turned. The
-    correction then reads `a_measured`; a gyro error over about T (a bias error b gives a lag of
-    b T) is the price, which the bias-estimating modes remove. T = 0: a_measured is a_k.
-    """
-    time_constant = p.accel_lowpass_time
-    if time_constant <= 0.0:
-        return
-    if not scratch.accel_plausible and state.lowpass_elapsed == 0.0:
-        # the mean holds no reading yet (a start, or restarted by a saturated gyro, which turned the
-        # low-pass by the clipped rate): it stays empty, so the next plausible reading starts it
-        # whole, and a_measured stays the stand-in (the last plausible reading, prepare_inputs)
-        return
-    lowpass, derivative, a_now = state.a_lowpass, state.a_lowpass_rate, scratch.a_now
-    second_order = p.accel_lowpass_order == 2
-    if second_order:  # inline, as before: a call of the njit turn_vector here fuses multiply-adds apart (1 ulp)
-        _rodrigues_turn(turn, lowpass, lowpass)
-        _rodrigues_turn(turn, derivative, derivative)
-    else:
-        turn_vector(turn, lowpass, lowpass)
-    state.lowpass_elapsed += dt
-    if scratch.accel_plausible:
-        if second_order and state.lowpass_elapsed >= time_constant:
-            f00, f01, f10, f11 = _butterworth_transition(time_constant, dt)
-            for i in range(3):
-                error, slope = lowpass[i] - a_now[i], derivative[i]
-                lowpass[i] = a_now[i] + f00 * error + f01 * slope
-                derivative[i] = f10 * error + f11 * slope
-        else:
-            weight = dt / state.lowpass_elapsed
-            if not second_order:
-                weight = max(weight, first_order_weight(state.lowpass_weight, dt, time_constant))
-            for i in range(3):
-                lowpass[i] += weight * (a_now[i] - lowpass[i])
-    for i in range(3):
-        scratch.a_measured[i] = lowpass[i]
-
-
-@inline
-def _butterworth_transition(time_constant, dt):
-    """exp(A dt) of the second-order Butterworth low-pass of mean delay `time_constant` (lowpass_accel):
-    A = [[0, 1], [-w^2, -2 zeta w]] has the poles -s +- i wd, s = zeta w, wd = w sqrt(1 - zeta^2), and
-    exp(A dt) = exp(-s dt) [[cos + s sin / wd, sin / wd], [-w^2 sin / wd, cos - s sin / wd]] (of wd dt)."""
-    w = 2.0 * _LOWPASS_DAMPING / time_constant
-    s, wd = _LOWPASS_DAMPING * w, w * math.sqrt(1.0 - _LOWPASS_DAMPING * _LOWPASS_DAMPING)
-    decay, cosine, sine = math.exp(-s * dt), math.cos(wd * dt), math.sin(wd * dt) / wd
-    return decay * (cosine + s * sine), decay * sine, -decay * w * w * sine, decay * (cosine - s * sine)
-
-
-# Rest detection, for the modes that estimate the gyro bias (their state records add these fields;
-# their parameter records the `params.rest_*` fields).
-REST_STATE_FIELDS = [
-    ("rest_gyro", np.float64, 3),  # rad/s, gyro low-passed in body axes (FLU)
-    ("rest_accel", np.float64, 3),  # m/s^2, accelerometer low-passed in body axes (FLU)
-    ("rest_elapsed", np.float64),  # s the body has been still (0: moving)
-    ("rest_weight", np.float64, 3),  # (dt, time constant, weight) of the low-passes (first_order_weight)
-]
-# Time constant (s) of the rest detector's low-passes: VQF's `restFilterTau` (Laidig & Seel 2023, sec. 3.4).
-_REST_FILTER_TIME = 0.5
-
-
-@inline
-def start_rest_detection(state, scratch):
-    """The rest detector's low-passes start from this sample; the body is not yet known to be still."""
-    for i in range(3):
-        state.rest_gyro[i], state.rest_accel[i] = state.w_prev[i], scratch.a_now[i]
-    state.rest_elapsed = 0.0
-
-
-@inline
-def rest_detected(state, scratch, p, status, dt):
-    """Whether the body has been still for at least `rest_time`: the gyro's bias is then what it reads.
-
-    As VQF's rest detection (Laidig & Seel 2023, sec. 3.4): the gyro and accelerometer readings
-    are low-passed in body axes (first order, 0.5 s); the body is still while each reading stays
-    within `rest_gyro_threshold` / `rest_accel_threshold` of its low-pass (no vibration, no
-    manoeuvre) and the gyro's low-pass within `rest_gyro_threshold` on every axis (a steady turn is
-    not rest; so a gyro bias above the threshold is never taken for rest: it is learnt in motion).
-    A saturated or implausible sample is not rest. `rest_bias_noise` 0: never (no detection run).
-    """
-    if p.rest_bias_noise <= 0.0:
-        return False
-    weight = first_order_weight(state.rest_weight, dt, _REST_FILTER_TIME)
-    gyro_deviation = accel_deviation = 0.0
-    steady = True
-    for i in range(3):
-        w, a = state.w_prev[i], scratch.a_now[i]
-        state.rest_gyro[i] += weight * (w - state.rest_gyro[i])
-        state.rest_accel[i] += weight * (a - state.rest_accel[i])
-        gyro_deviation += (w - state.rest_gyro[i]) ** 2
-        accel_deviation += (a - state.rest_accel[i]) ** 2
-        steady = steady and abs(state.rest_gyro[i]) < p.rest_gyro_threshold
-    still = (
-        status == UPDATED
-        and steady
-        and gyro_deviation < p.rest_gyro_threshold**2
-        and accel_deviation < p.rest_accel_threshold**2
-    )
-    state.rest_elapsed = state.rest_elapsed + dt if still else 0.0
-    return state.rest_elapsed >= p.rest_time
-
-
-@inline
-def bias_at_rest(bias, variance, reading, noise_variance):
-    """One axis's gyro bias measured at rest (`rest_detected`), for the modes that keep it outside their
-    Kalman state (scalar's three, augmented's z): the scalar Kalman update by y = w = b + noise of
-    variance `noise_variance` (rest_bias_noise / dt), returns the new (bias, variance)."""
-    gain = variance / (variance + noise_variance)
-    return bias + gain * (reading - bias), variance - gain * variance

@@ -120,7 +120,7 @@ def positive(unit: str, description: str, default: Any, length: int | None = Non
 
 def accel_disturbance_scale(default: float = 5.0) -> Any:
     """The adaptive accelerometer noise's scale s (m/s^2), a field of every mode's record
-    (`kinematics.disturbance_factor`); `default` the mode's."""
+    (`accel_lowpass.disturbance_factor`); `default` the mode's."""
     return spec(
         default,
         "m/s^2",
@@ -138,7 +138,7 @@ def accel_disturbance_time() -> Any:
 
 
 def rest_bias_noise() -> Any:
-    """The rest detector's switch and the gyro's noise as a bias measurement (`kinematics.rest_detected`)."""
+    """The rest detector's switch and the gyro's noise as a bias measurement (`rest_detection.rest_detected`)."""
     return spec(
         1e-3,
         "rad^2/s",

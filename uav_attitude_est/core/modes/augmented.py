@@ -15,7 +15,7 @@ Sampled form (per sample, dt from the stamps):
   q_angle = angle_process_noise + scale_factor_noise |w|^2 (the gyro's rate-proportional errors,
   scalar.py).
 - correction: H = [1, 0], measurement variance R / dt, roll innovation wrapped to [-pi, pi).
-- at rest (`kinematics.rest_detected`, batista's detector) the gyro reading measures every bias:
+- at rest (`rest_detection.rest_detected`, batista's detector) the gyro reading measures every bias:
   w = b + noise, variance `rest_bias_noise` / dt (the zero angular rate update, `_rest_correct`): on
   x and y H = [0, 1] of each axis's state; z, outside the per-axis states, is a scalar Kalman filter
   of its own (a constant bias, prior variance `initial_rest_bias_variance`) that only rest updates.
@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from uav_attitude_est.core import accel_lowpass, rest_detection
 from uav_attitude_est.core import kinematics as km
 from uav_attitude_est.core.jit import inline, njit
 from uav_attitude_est.core.modes import scalar
@@ -67,7 +68,7 @@ class AugmentedParams(scalar.ScalarParams):
 
 
 STATE = km.record_dtype(
-    km.INPUT_STATE_FIELDS + km.REST_STATE_FIELDS,
+    km.INPUT_STATE_FIELDS + rest_detection.REST_STATE_FIELDS,
     [
         ("roll_pitch", np.float64, 2),  # rad, FLU
         ("bias", np.float64, 2),  # rad/s, x- and y-gyro bias (FLU): roll's and pitch's
@@ -145,9 +146,9 @@ def _predict(state, scratch, p, dt):
 @inline
 def _correct(state, scratch, p, dt, predicted, innovations):
     """H = [1, 0], measurement variance R' / dt, R' = R (1 + D / s^2) adapted to linear
-    accelerations (`kinematics.disturbance_factor`); P = P- - K S K^T written so that it stays
+    accelerations (`accel_lowpass.disturbance_factor`); P = P- - K S K^T written so that it stays
     symmetric. `innovations`: the wrapped measured - predicted angles (`kinematics.flu_innovations`)."""
-    factor = km.disturbance_factor(state, p, dt, scratch.a_now, scratch.up, p.gravity)
+    factor = accel_lowpass.disturbance_factor(state, p, dt, scratch.a_now, scratch.up, p.gravity)
     for axis in range(2):
         c = state.cov[axis]
         p00, p01, p11 = c[0, 0], c[0, 1], c[1, 1]
@@ -166,7 +167,7 @@ def _correct(state, scratch, p, dt, predicted, innovations):
 
 @inline
 def _rest_correct(state, scratch, dt, variance):
-    """At rest (`kinematics.rest_detected`) the gyro measures its biases: y = w = b + noise, variance
+    """At rest (`rest_detection.rest_detected`) the gyro measures its biases: y = w = b + noise, variance
     `variance` = rest_bias_noise / dt (the zero angular rate update, Groves 2013, sec. 15.3.3, as
     batista's `_rest_correct`). x, y: H = [0, 1] on each axis's (angle, bias), so the angle moves by
     its covariance with the bias; z: the scalar filter of the z bias."""
@@ -183,7 +184,7 @@ def _rest_correct(state, scratch, dt, variance):
         c[1, 1] = p11 - gain_bias * p11
     state.roll_pitch[0] = km.wrap_angle(state.roll_pitch[0])
     km.keep_angle_halves(state)
-    state.z_bias, state.z_bias_variance = km.bias_at_rest(
+    state.z_bias, state.z_bias_variance = rest_detection.bias_at_rest(
         state.z_bias, state.z_bias_variance, scratch.w_mean[2], variance
     )
 
@@ -203,14 +204,14 @@ def step(state, scratch, p, t, gyro, accel):
     """One sample; returns its SampleStatus code (core/status.py; negative: refused, state unchanged)."""
     status, dt = km.prepare_inputs(state, scratch, p, t, gyro, accel)
     if status == km.STARTED or status == km.REINITIALISED:
-        km.start_rest_detection(state, scratch)
+        rest_detection.start_rest_detection(state, scratch)
     if status == km.STARTED:
         _start(state, p, km.flu_roll_pitch(scratch.a_now))
     elif status == km.REINITIALISED:
         _reinitialise(state, p, km.flu_roll_pitch(scratch.a_now))
     elif status >= 0:
         predicted, turn = _predict(state, scratch, p, dt)
-        km.lowpass_accel(state, scratch, p, turn, dt)
+        accel_lowpass.lowpass_accel(state, scratch, p, turn, dt)
         if status == km.UPDATED:
             _correct(state, scratch, p, dt, predicted, km.flu_innovations(scratch.a_measured, scratch.up, predicted))
         else:  # correction skipped (status.py): the prediction is the estimate
@@ -218,7 +219,7 @@ def step(state, scratch, p, t, gyro, accel):
             if status == km.GYRO_SATURATED:
                 for axis in range(2):
                     state.cov[axis, 0, 0] += km.saturation_variance(p, dt)
-        if km.rest_detected(state, scratch, p, status, dt):
+        if rest_detection.rest_detected(state, scratch, p, status, dt):
             _rest_correct(state, scratch, dt, p.rest_bias_noise / dt)
     return status
 

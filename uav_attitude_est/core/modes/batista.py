@@ -19,9 +19,9 @@ accelerometer reading, kinematics.py):
   body turns fast and more while it is steady, so a slow translation is smoothed over more.
 - correction: measurement a_k with variance Theta / dt; Joseph form for the covariance, so it
   stays symmetric positive definite. Theta is adapted to linear accelerations by default:
-  Theta (1 + D / s^2), D the mean square of the innovation (`kinematics.disturbance_factor`,
+  Theta (1 + D / s^2), D the mean square of the innovation (`accel_lowpass.disturbance_factor`,
   `accel_disturbance_scale` s; 0 keeps Theta fixed, as in the seed).
-- at rest (`kinematics.rest_detected`) a second measurement: the gyro reading w = x2 + noise,
+- at rest (`rest_detection.rest_detected`) a second measurement: the gyro reading w = x2 + noise,
   C = [0, I3], variance `rest_bias_noise` / dt (the zero angular rate update, `_rest_correct`).
 All are computed by 3x3 blocks: the bias rows of F are [0, I] and C = [I, 0] or [0, I], so no product
 with them is ever formed, and P is symmetric, so only its upper triangle is (`_predict`, `_update`).
@@ -35,6 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from uav_attitude_est.core import accel_lowpass, rest_detection
 from uav_attitude_est.core import kinematics as km
 from uav_attitude_est.core.jit import inline, njit
 from uav_attitude_est.core.modes.contract import ModeSpec, NoiseStatistics
@@ -102,7 +103,7 @@ class BatistaParams(CommonParams):
 
 
 STATE = km.record_dtype(
-    km.INPUT_STATE_FIELDS + km.REST_STATE_FIELDS,
+    km.INPUT_STATE_FIELDS + rest_detection.REST_STATE_FIELDS,
     [
         ("gravity", np.float64, 3),  # x1, m/s^2: body-axes gravity reaction (FLU)
         ("bias", np.float64, 3),  # x2, rad/s: gyro bias (FLU)
@@ -278,15 +279,15 @@ def _update(state, scratch, first, r0, r1, r2, variance):
 @inline
 def _correct(state, scratch, p, dt):
     """y = a_k (or its low-pass, `a_measured`) = x1 + noise, C = [I3, 0], variance Theta / dt (Theta
-    adapted, `kinematics.disturbance_factor`)."""
-    variance = p.accel_noise * km.disturbance_factor(state, p, dt, scratch.a_now, state.gravity, 1.0) / dt
+    adapted, `accel_lowpass.disturbance_factor`)."""
+    variance = p.accel_noise * accel_lowpass.disturbance_factor(state, p, dt, scratch.a_now, state.gravity, 1.0) / dt
     y, g = scratch.a_measured, state.gravity
     _update(state, scratch, 0, y[0] - g[0], y[1] - g[1], y[2] - g[2], variance)
 
 
 @inline
 def _rest_correct(state, scratch, p, dt):
-    """At rest (`kinematics.rest_detected`) the gyro measures its bias: y = w = x2 + noise, C = [0, I3],
+    """At rest (`rest_detection.rest_detected`) the gyro measures its bias: y = w = x2 + noise, C = [0, I3],
     variance rest_bias_noise / dt: the zero angular rate update of inertial navigation (Groves,
     Principles of GNSS, Inertial, and Multisensor Integrated Navigation Systems, 2nd ed. 2013,
     sec. 15.3.3)."""
@@ -311,7 +312,7 @@ def step(state, scratch, p, t, gyro, accel):
     """One sample; returns its SampleStatus code (core/status.py; negative: refused, state unchanged)."""
     status, dt = km.prepare_inputs(state, scratch, p, t, gyro, accel)
     if status == km.STARTED or status == km.REINITIALISED:
-        km.start_rest_detection(state, scratch)
+        rest_detection.start_rest_detection(state, scratch)
     if status == km.STARTED:
         _start(state, scratch, p)
     elif status == km.REINITIALISED:
@@ -319,13 +320,13 @@ def step(state, scratch, p, t, gyro, accel):
     elif status >= 0:
         for i in range(3):
             scratch.rate[i] = scratch.w_mean[i] - state.bias[i]
-        km.lowpass_accel(state, scratch, p, km.turn_of(scratch.rate, dt), dt)
+        accel_lowpass.lowpass_accel(state, scratch, p, km.turn_of(scratch.rate, dt), dt)
         _transition(scratch, dt, scratch.a_mean if p.accel_lowpass_time <= 0.0 else scratch.a_measured)
         _predict(state, scratch, p, dt)
         # otherwise the correction is skipped (status.py) and P- stays the covariance
         if status == km.UPDATED:
             _correct(state, scratch, p, dt)
-        if km.rest_detected(state, scratch, p, status, dt):
+        if rest_detection.rest_detected(state, scratch, p, status, dt):
             _rest_correct(state, scratch, p, dt)
         elif status == km.GYRO_SATURATED:  # x1 turned by an unknown angle more: |x1|^2 times its variance
             squared_norm = state.gravity[0] ** 2 + state.gravity[1] ** 2 + state.gravity[2] ** 2

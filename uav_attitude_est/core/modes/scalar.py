@@ -14,9 +14,9 @@ Sampled form (per sample, dt from the stamps):
   wrapped to [-pi, pi). For small `L dt`, K = 1 - exp(-L dt) + O((L dt)^3): the exact sampled
   continuous filter, whatever the rate. The steady-state gain is the CARE gain (design.py).
 The gyro bias is not in the Kalman state: the `gyro_bias` parameter (a calibration) is subtracted
-until rest detection (`kinematics.rest_detected`, batista's detector) measures it: at rest the gyro
+until rest detection (`rest_detection.rest_detected`, batista's detector) measures it: at rest the gyro
 reading is the bias, w = b + noise of variance `rest_bias_noise` / dt, a scalar Kalman filter per
-axis (`kinematics.bias_at_rest`, a constant bias of prior variance `initial_rest_bias_variance`);
+axis (`rest_detection.bias_at_rest`, a constant bias of prior variance `initial_rest_bias_variance`);
 the bias subtracted is the `gyro_bias` output.
 """
 
@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from uav_attitude_est.core import accel_lowpass, rest_detection
 from uav_attitude_est.core import kinematics as km
 from uav_attitude_est.core.jit import inline, njit
 from uav_attitude_est.core.modes.contract import ComplementaryPair, ModeSpec, NoiseStatistics, Sweep
@@ -90,7 +91,7 @@ class ScalarParams(CommonParams):
 
 
 STATE = km.record_dtype(
-    km.INPUT_STATE_FIELDS + km.REST_STATE_FIELDS,
+    km.INPUT_STATE_FIELDS + rest_detection.REST_STATE_FIELDS,
     [
         ("roll_pitch", np.float64, 2),  # rad, FLU
         ("cov", np.float64, (2, 2)),  # rad^2, diagonal: the two axes are independent filters
@@ -162,8 +163,8 @@ def _predict(state, scratch, p, dt):
 def _correct(state, scratch, p, dt, predicted, innovation):
     """K = P / (P + R' / dt); angle = predicted + K (measured - predicted), `innovation` the wrapped
     measured - predicted (`kinematics.flu_innovations`). R' = R (1 + D / s^2), adapted to linear
-    accelerations (`kinematics.disturbance_factor`)."""
-    factor = km.disturbance_factor(state, p, dt, scratch.a_now, scratch.up, p.gravity)
+    accelerations (`accel_lowpass.disturbance_factor`)."""
+    factor = accel_lowpass.disturbance_factor(state, p, dt, scratch.a_now, scratch.up, p.gravity)
     for axis in range(2):
         variance = state.cov[axis, axis]
         gain = variance * dt / (variance * dt + factor * p.measurement_noise[axis])  # one division, not two
@@ -179,14 +180,14 @@ def step(state, scratch, p, t, gyro, accel):
     A re-initialisation after a gap is a start that keeps the bias (and its variance)."""
     status, dt = km.prepare_inputs(state, scratch, p, t, gyro, accel)
     if status == km.STARTED or status == km.REINITIALISED:
-        km.start_rest_detection(state, scratch)
+        rest_detection.start_rest_detection(state, scratch)
         if status == km.STARTED:  # a re-initialisation keeps the bias
             for i in range(3):
                 state.bias[i], state.bias_variance[i] = p.gyro_bias[i], p.initial_rest_bias_variance
         _start(state, p, km.flu_roll_pitch(scratch.a_now))
     elif status >= 0:
         predicted, turn = _predict(state, scratch, p, dt)
-        km.lowpass_accel(state, scratch, p, turn, dt)
+        accel_lowpass.lowpass_accel(state, scratch, p, turn, dt)
         if status == km.UPDATED:
             _correct(state, scratch, p, dt, predicted, km.flu_innovations(scratch.a_measured, scratch.up, predicted))
         else:  # correction skipped (status.py): the prediction is the estimate
@@ -194,9 +195,9 @@ def step(state, scratch, p, t, gyro, accel):
             if status == km.GYRO_SATURATED:
                 for axis in range(2):
                     state.cov[axis, axis] += km.saturation_variance(p, dt)
-        if km.rest_detected(state, scratch, p, status, dt):
+        if rest_detection.rest_detected(state, scratch, p, status, dt):
             for i in range(3):
-                state.bias[i], state.bias_variance[i] = km.bias_at_rest(
+                state.bias[i], state.bias_variance[i] = rest_detection.bias_at_rest(
                     state.bias[i], state.bias_variance[i], scratch.w_mean[i], p.rest_bias_noise / dt
                 )
     return status
