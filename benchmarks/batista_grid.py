@@ -17,14 +17,12 @@ command that produced it.
 from __future__ import annotations
 
 import argparse
-import itertools
 import json
-import shlex
-import sys
 from pathlib import Path
 
 import numpy as np
-from accuracy import DEFAULT_DATASETS, inclination_rmse_deg, load_datasets, peer_filters
+from accuracy import DEFAULT_DATASETS, load_datasets
+from grid import Row, finish, print_choices, run_grid, vqf_errors
 
 from uav_attitude_est import estimate
 from uav_attitude_est.core.rotations import inclination_error
@@ -52,17 +50,12 @@ def hover_error(params: dict) -> float:
     return worst
 
 
-def choose(rows: list[dict], vqf: dict, datasets: list[str], trials: list[str] | None = None) -> dict:
-    """The setting the rule picks on `datasets` (BROAD on `trials` only, if given)."""
+def within_hover_goal(row: Row) -> bool:
+    return row["hover"] < HOVER_MARGIN
 
-    def worst_ratio(row: dict) -> float:
-        ratios = []
-        for d in datasets:
-            names = trials if d == "broad" and trials is not None else list(row["errors"][d])
-            ratios.append(np.mean([row["errors"][d][n] for n in names]) / np.mean([vqf[d][n] for n in names]))
-        return max(ratios)
 
-    return min((r for r in rows if r["hover"] < HOVER_MARGIN), key=worst_ratio)
+def with_hover(row: Row) -> str:
+    return f"{json.dumps(row['params'])} (hover {row['hover']:.2f} deg)"
 
 
 def main() -> None:
@@ -71,48 +64,12 @@ def main() -> None:
     parser.add_argument("--json", type=Path, help="write every setting's errors here")
     args = parser.parse_args()
     data = load_datasets(args.datasets)
-    run_vqf = peer_filters()["VQF"]
-    vqf = {d: {r.name: inclination_rmse_deg(run_vqf(r), r) for r in recs} for d, recs in data.items()}
-    names = list(data)
-    rows = []
-    for values in itertools.product(*GRID.values()):
-        params = dict(zip(GRID, values, strict=True))
-        errors = {
-            d: {
-                r.name: inclination_rmse_deg(
-                    estimate(r.imu.t, r.imu.gyro, r.imu.accel, mode="batista", **params).quaternion, r
-                )
-                for r in recs
-            }
-            for d, recs in data.items()
-        }
-        rows.append({"params": params, "errors": errors, "hover": hover_error(params)})
-        means = {d: np.mean(list(e.values())) for d, e in errors.items()}
-        shown = " ".join(f"{means[d]:7.4f} ({means[d] / np.mean(list(vqf[d].values())):.3f})" for d in names)
-        print(f"{json.dumps(params):110s} {shown}  hover {rows[-1]['hover']:.2f}", flush=True)
-
-    def line(label: str, row: dict) -> str:
-        means = {d: np.mean(list(e.values())) for d, e in row["errors"].items()}
-        shown = ", ".join(f"{d} {means[d]:.4f} ({means[d] / np.mean(list(vqf[d].values())):.3f} x VQF)" for d in names)
-        return f"{label}: {json.dumps(row['params'])} (hover {row['hover']:.2f} deg): {shown}"
-
-    print("\nVQF: " + ", ".join(f"{d} {np.mean(list(vqf[d].values())):.4f}" for d in names))
-    print(f"{sum(r['hover'] < HOVER_MARGIN for r in rows)} of {len(rows)} settings below {HOVER_MARGIN} deg in hover")
-    print(line("chosen on every dataset", choose(rows, vqf, names)))
-    for held in names:
-        print(line(f"{held} left out", choose(rows, vqf, [d for d in names if d != held])))
-    trials = list(vqf["broad"])
-    print("BROAD, one trial left out (chosen on the other trials and every other dataset):")
-    for trial in trials:
-        row = choose(rows, vqf, names, [t for t in trials if t != trial])
-        print(
-            f"  {trial}: {row['errors']['broad'][trial]:.3f} (VQF {vqf['broad'][trial]:.3f})",
-            f"with {json.dumps(row['params'])}",
-        )
-    command = "python " + " ".join(shlex.quote(a) for a in sys.argv)
-    print(f"command: {command}")
-    if args.json:
-        args.json.write_text(json.dumps({"command": command, "vqf": vqf, "rows": rows}, indent=1) + "\n")
+    vqf = vqf_errors(data)
+    rows = run_grid("batista", GRID, data, vqf, lambda params: {"hover": hover_error(params)})
+    print("\nVQF: " + ", ".join(f"{d} {np.mean(list(vqf[d].values())):.4f}" for d in data))
+    print(f"{sum(map(within_hover_goal, rows))} of {len(rows)} settings below {HOVER_MARGIN} deg in hover")
+    print_choices(rows, vqf, within_hover_goal, with_hover)
+    finish({"vqf": vqf, "rows": rows}, args.json)
 
 
 if __name__ == "__main__":
