@@ -1,7 +1,7 @@
 """Ablation of issue 8's choices: each one's effect on every dataset, for every mode.
 
 Run by hand (needs ../shared/datasets):
-    python benchmarks/ablation.py [--datasets ../shared/datasets]
+    python benchmarks/ablation.py [--datasets ../shared/datasets] [--modes batista,scalar]
 For each mode, the mean RMS inclination error (deg, as in benchmarks/accuracy.py) per dataset of:
 the seed's filter (every choice off, `modes.seed_filter_params`), the seed's filter with one choice
 on, the package defaults (every choice on), and the defaults with one choice off. The choices:
@@ -13,6 +13,7 @@ on, the package defaults (every choice on), and the defaults with one choice off
 - `scale_factor_noise` (batista): the gyro's rate-proportional errors as process noise against none
   (its fixed part stays the default's);
 - `rest_bias_noise` (batista): rest detection and the zero angular rate update against none;
+- `bias_disturbance_scale` (batista): the gyro bias held under linear acceleration against the full gain;
 - noise defaults: the mode's new noise and initial-bias values against its former ones.
 """
 
@@ -36,6 +37,7 @@ PARAMETER_CHOICES = (
     "accel_disturbance_scale",
     "scale_factor_noise",
     "rest_bias_noise",
+    "bias_disturbance_scale",
 )
 
 
@@ -66,9 +68,10 @@ def variants(mode: str) -> list[tuple[str, dict[str, object]]]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--datasets", type=type(DEFAULT_DATASETS), default=DEFAULT_DATASETS)
+    parser.add_argument("--modes", default=",".join(MODES), help="comma-separated; default every mode")
     args = parser.parse_args()
     datasets = load_datasets(args.datasets)
-    for mode in MODES:
+    for mode in args.modes.split(","):
         print(f"\n{mode}: mean RMS inclination error (deg)")
         print(f"{'':36s}" + "".join(f"{name:>9s}" for name in datasets))
         for label, params in variants(mode):

@@ -1,10 +1,10 @@
 """How batista's defaults were chosen (issue 8), and whether the choice generalises.
 
-Run by hand (needs ../shared/datasets and vqf, about 10 minutes on 2 shared cores):
+Run by hand (needs ../shared/datasets and vqf, about 20 minutes on 2 shared cores):
     python benchmarks/batista_grid.py [--datasets ../shared/datasets] [--json results.json]
 For each setting of a grid over `scale_factor_noise`, `accel_noise`, `initial_bias_variance`,
-`bias_process_noise` and `accel_disturbance_scale` (the other parameters at their defaults, so with
-the rest detection): the mean RMS inclination error per dataset (as benchmarks/accuracy.py), its
+`bias_process_noise`, `accel_disturbance_scale` and `bias_disturbance_scale` (the other parameters at
+their defaults, so with the rest detection): the mean RMS inclination error per dataset (as benchmarks/accuracy.py), its
 ratio to causal VQF's in the same run, and the worst RMS error from 15 s on in the simulated hover
 with translational bursts and gyro biases of up to 5 deg/s (sim/hover.py, the cases of
 test_accuracy.py, seeds 0 and 1; the goal is 1 deg). The rule: among the settings whose hover error
@@ -28,12 +28,17 @@ from uav_attitude_est import estimate
 from uav_attitude_est.core.rotations import inclination_error
 from uav_attitude_est.sim.hover import hover_with_bursts
 
+# Session 6: bias_disturbance_scale (the bias hold) added, bias_process_noise widened to 1e-5 (the hold
+# slows the walk in motion); scale_factor_noise 0, accel_noise 0.4 and accel_disturbance_scale 5 dropped:
+# session 5's grid chose none of them, on every dataset nor with any dataset or BROAD trial left out
+# (BENCHMARKS.md), and the grid's size is the run's time (288 settings).
 GRID = {
-    "scale_factor_noise": (0.0, 0.008, 0.03),
-    "accel_noise": (0.1, 0.2, 0.4),
+    "scale_factor_noise": (0.008, 0.03),
+    "accel_noise": (0.1, 0.2),
     "initial_bias_variance": (0.01, 0.1),
-    "bias_process_noise": (1e-6, 3e-6),
-    "accel_disturbance_scale": (1.0, 2.0, 3.0, 5.0),
+    "bias_process_noise": (1e-6, 3e-6, 1e-5),
+    "accel_disturbance_scale": (1.0, 2.0, 3.0),
+    "bias_disturbance_scale": (0.0, 1.0, 2.0, 4.0),
 }
 HOVER_BIASES_DEG = ((5.0, -5.0, 2.0), (5.0, 5.0, 5.0), (-5.0, 5.0, -5.0), (2.0, -3.0, 1.0))
 HOVER_MARGIN = 0.85  # deg: the 1 deg goal with a 15 % margin

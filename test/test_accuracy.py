@@ -24,7 +24,8 @@ def _rms_deg(error, where):
 @pytest.mark.parametrize("bias_deg", [(5.0, -5.0, 2.0), (5.0, 5.0, 5.0), (-5.0, 5.0, -5.0), (2.0, -3.0, 1.0)])
 def test_batista_learns_a_5_deg_s_gyro_bias_in_hover_with_bursts_within_15_s(bias_deg):
     # Issue 8: below 1 deg inclination RMSE from 15 s on, after a gyro bias of up to 5 deg/s per axis.
-    # Measured (seeds 0-2): 0.64-0.86 deg with the defaults (0.66-0.89 with session 4's, 0.70-0.81
+    # Measured (seeds 0-2): 0.63-0.87 deg with the defaults (0.64-0.86 without the bias hold, session 5's;
+    # 0.66-0.89 with session 4's, 0.70-0.81
     # before the rate-scaled Sigma_g and the larger P(0) of the bias; the defaults were chosen among the
     # settings 15 % inside the goal on seeds 0 and 1, batista.py); the seed's filter (issue 8's choices
     # off) 4.7-6.0 deg at 5 deg/s, 2.7-2.9 at [2, -3, 1] deg/s (0.27-0.33 of it); the accelerometer
@@ -42,6 +43,29 @@ def test_batista_learns_a_5_deg_s_gyro_bias_in_hover_with_bursts_within_15_s(bia
         assert error < 0.5 * _rms_deg(inclination_error(accel_alone, truth), after_15_s)
         # the x and y biases are observable in hover (z only through the small tilts)
         np.testing.assert_allclose(np.degrees(est.gyro_bias[after_15_s, :2].mean(axis=0)), bias_deg[:2], atol=0.5)
+
+
+@pytest.mark.parametrize("bias_deg", [(2.0, -3.0, 1.0), (5.0, -5.0, 2.0)])
+def test_batista_does_not_learn_a_sustained_linear_acceleration_as_gyro_bias(bias_deg):
+    # bias_disturbance_scale (the bias hold, batista._bias_hold): hover with a gyro bias and sustained
+    # translations, 5 s at 1 m/s^2 then 5 s back every 20 s (the accelerometer's low-pass of 1 s keeps
+    # most of it: a tilt of the measured gravity of up to 6 deg for seconds, which the full gain partly
+    # turns into an x/y bias). From 30 s on (the bias learnt), seeds 0-3 at both biases: the x/y bias
+    # error's RMS 0.22-0.24 deg/s with the hold against 0.31-0.33 without (0.71-0.73 of it), its
+    # largest 0.47-0.56 against 0.61-0.69; the inclination RMS 0.91-0.93 of the filter's without it.
+    # Bounds: 0.8 and 0.96 of the unheld filter's (above every measured ratio, below 1: no hold gives
+    # 1), and 0.3 deg/s (the x/y bias is learnt: the hold must not stop learning altogether).
+    bias = np.radians(bias_deg)
+    for seed in (0, 1):
+        t, gyro, accel, truth = hover_with_bursts(bias, seed, duration=90.0, burst=1.0, burst_time=5.0, period=20.0)
+        learnt = t >= 30.0
+        held, unheld = (estimate(t, gyro, accel, mode="batista", bias_disturbance_scale=s) for s in (2.0, 0.0))
+        bias_rms, inclination_rms = [], []
+        for est in (held, unheld):
+            bias_rms.append(float(np.degrees(np.sqrt(np.mean((est.gyro_bias[learnt, :2] - bias[:2]) ** 2)))))
+            inclination_rms.append(_rms_deg(inclination_error(est.quaternion, truth), learnt))
+        assert bias_rms[0] < 0.3 and bias_rms[0] < 0.8 * bias_rms[1], (seed, bias_rms)
+        assert inclination_rms[0] < 0.96 * inclination_rms[1], (seed, inclination_rms)
 
 
 def yawing_tilted_body_translating(rate: float, frequency: float = 1.0, amplitude: float = 1.0, duration: float = 30.0):
@@ -104,7 +128,7 @@ def test_the_gyro_bias_is_measured_at_rest_on_every_axis(mode, bias_deg):
     # its bias, on the axis about gravity too, which the accelerometer cannot show (scalar: every
     # bias, which its model has no state for; augmented: z). Measured (seeds 0, 1) after the 20 s rest,
     # and the error of the 40 s of turning after it: batista every axis within 0.02 deg/s (without it
-    # z 0.6-1.2 deg/s off), 0.07-0.10 deg against 0.15-0.16 without; augmented within 0.04 deg/s (x,
+    # z 0.6-1.2 deg/s off), 0.07-0.09 deg against 0.14-0.17 without; augmented within 0.04 deg/s (x,
     # y learnt from the accelerometer too; without it z is the parameter, 0: 1.5-1.8 deg/s off),
     # 0.07-0.13 deg against 1.34-1.58; scalar within 0.01 deg/s (without: the parameter, 0), 0.05 deg
     # against 3.5-4.0. Bounds: 0.1 deg/s (2.4 to 10 times the measured), 0.75 of the error.
@@ -128,7 +152,7 @@ def test_the_filters_trust_the_gyro_less_in_fast_turns_with_a_scale_factor_error
     # scale_factor_noise: the angles' (gravity's) process noise grows with |w|^2. A gyro with 1.5-2 %
     # scale-factor and 0.3-0.6 % misalignment errors, turning at up to 84 deg/s (rotating_body speed 3)
     # with quiet sensors; error from 10 s on, seeds 0 and 1, against the same filter with it off:
-    # batista 0.82-0.84 deg against 1.33-1.37 (its fixed Sigma_g is small, 1e-4, the rate term does the
+    # batista 0.82-0.84 deg against 1.32-1.36 (its fixed Sigma_g is small, 1e-4, the rate term does the
     # work); augmented 0.83-0.85 against 0.92-0.94; scalar 0.75-0.76 against 0.77-0.78 (ratios 0.62, 0.90,
     # 0.98). Bounds: SCALE_FACTOR_BOUNDS, each above its measured ratios and below 1.
     error_matrix = np.array([[0.02, 0.005, -0.004], [-0.003, -0.015, 0.006], [0.004, -0.005, 0.01]])
@@ -169,7 +193,8 @@ def test_the_accelerometer_is_trusted_less_during_strong_linear_accelerations(mo
     # accel_disturbance_scale (the accelerometer's noise adapted to its innovation's mean square): in
     # hover with bursts of 4 m/s^2 (a 24 deg error of the accelerometer's angle), no gyro bias, the
     # error from 15 s on is 0.87-0.96 of the fixed-noise filter's for every mode (seeds 0-2; scalar
-    # 0.88-0.89; batista 0.82-0.83 (its s is 2 m/s^2): 1.41-1.53 deg against 1.69-1.84; augmented 0.93-0.96: 1.78-2.10
+    # 0.88-0.89; batista 0.71-0.79 (its s is 2 m/s^2, and its bias hold stays on): 1.07-1.18 deg against
+    # 1.41-1.58 (0.82-0.83 without the hold, session 5); augmented 0.93-0.96: 1.78-2.10
     # against 1.90-2.20, less than with its former fixed Q of 1e-4, 0.87-0.89 of 2.11-2.29 against
     # 2.41-2.58, since its smaller Q already trusts the accelerometer less). The bound: 0.97. At the 1 m/s^2 of the bias
     # test above, D stays far below s^2 and the errors move by less than 0.05 deg.

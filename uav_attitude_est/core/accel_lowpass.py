@@ -4,8 +4,9 @@ discretization these work on).
 
 - `lowpass_accel`: the reading low-passed where linear accelerations average out (`accel_lowpass_time`,
   `accel_lowpass_order`), into the measurement the correction reads.
-- `disturbance_factor`: the accelerometer's noise scaled by the mean square of its innovation
-  (`accel_disturbance_scale`, `accel_disturbance_time`).
+- `disturbance_factor`: the accelerometer's noise scaled by the mean square D of its innovation
+  (`accel_disturbance_scale`, `accel_disturbance_time`); `measure_disturbance`: D itself (batista's
+  bias hold reads it too, `bias_disturbance_scale`).
 """
 
 from __future__ import annotations
@@ -19,27 +20,33 @@ from uav_attitude_est.core.kinematics import first_order_weight, rodrigues_turn,
 @njit
 def disturbance_factor(state, p, dt, accel, direction, magnitude):
     """The factor 1 + D / s^2 of the accelerometer's noise (`accel_disturbance_scale` s; 1 when
-    s = 0), D updated first: the adaptive measurement noise of every mode (`p` a mode's packed
-    record with the fields `accel_disturbance_scale` and `accel_disturbance_time`).
+    s = 0), D updated first (`measure_disturbance`): the adaptive measurement noise of every mode
+    (`p` a mode's packed record with the fields `accel_disturbance_scale` and `accel_disturbance_time`).
 
-    Linear accelerations are not white noise of a fixed intensity: they come in bursts. Their power
-    is measured by the innovation of the raw reading, `accel - magnitude * direction` (the
-    predicted gravity reaction in body axes: batista's x1, or g times the predicted 'up' of scalar
-    and augmented), averaged by a first-order low-pass (time constant `accel_disturbance_time`);
-    where it is large the accelerometer is trusted less: innovation-based adaptive estimation of
-    the measurement noise (Mehra, IEEE Trans. Automatic Control 15(2), 1970). Near hover with a
+    Linear accelerations are not white noise of a fixed intensity: they come in bursts. Where their
+    power D is large the accelerometer is trusted less: innovation-based adaptive estimation of the
+    measurement noise (Mehra, IEEE Trans. Automatic Control 15(2), 1970). Near hover with a
     converged filter D is the accelerometer's noise, far below s^2, and nothing changes.
     """
     scale = p.accel_disturbance_scale
     if scale <= 0.0:
         return 1.0
+    return 1.0 + measure_disturbance(state, p, dt, accel, direction, magnitude) / (scale * scale)
+
+
+@inline
+def measure_disturbance(state, p, dt, accel, direction, magnitude):
+    """D (m^2/s^4), the power of the linear accelerations, updated by this sample and returned: the
+    squared innovation of the raw reading, `accel - magnitude * direction` (the predicted gravity
+    reaction in body axes: batista's x1, or g times the predicted 'up' of scalar and augmented),
+    averaged by a first-order low-pass (time constant `accel_disturbance_time`)."""
     r0 = accel[0] - magnitude * direction[0]
     r1 = accel[1] - magnitude * direction[1]
     r2 = accel[2] - magnitude * direction[2]
     squared = min(r0 * r0 + r1 * r1 + r2 * r2, 1e6)  # (1000 m/s^2)^2: finite even with accel_max_g = inf
     weight = first_order_weight(state.disturbance_weight, dt, p.accel_disturbance_time)
     state.disturbance += weight * (squared - state.disturbance)
-    return 1.0 + state.disturbance / (scale * scale)
+    return state.disturbance
 
 
 # The second-order low-pass's damping ratio: Butterworth's (maximally flat), as VQF's (sec. 3.2 of

@@ -15,10 +15,18 @@ from uav_attitude_est.sim.experiments import SENSORS_C
 RATE = 100.0  # Hz
 
 
-def hover_with_bursts(gyro_bias: ArrayLike, seed: int, duration: float = 60.0, burst: float = 1.0) -> tuple:
-    """Hover (FLU IMU): a slow 3 deg tilt oscillation, yawing at 0.2 rad/s; every 6 s a horizontal
-    translational burst (1 s at `burst` m/s^2, 1 s at -burst, attitude unchanged: the worst case for
-    an accelerometer, whose angle is then off by about 6 deg); the seed's Experiment C sensor noise
+def hover_with_bursts(
+    gyro_bias: ArrayLike,
+    seed: int,
+    duration: float = 60.0,
+    burst: float = 1.0,
+    burst_time: float = 1.0,
+    period: float = 6.0,
+) -> tuple:
+    """Hover (FLU IMU): a slow 3 deg tilt oscillation, yawing at 0.2 rad/s; every `period` s (from
+    2 s into it) a horizontal translational burst (`burst_time` s at `burst` m/s^2, `burst_time` s at
+    -burst, attitude unchanged: the worst case for an accelerometer, whose angle is then off by about
+    6 deg at 1 m/s^2; seconds long, a sustained acceleration); the seed's Experiment C sensor noise
     (hover, section 1.3) and a constant gyro bias. The gyro outputs the mean rate over the interval
     ending at each stamp, as MEMS IMUs do. Returns t, gyro, accel, true IMU-to-world quaternions."""
     t = np.arange(int(duration * RATE)) / RATE
@@ -27,9 +35,13 @@ def hover_with_bursts(gyro_bias: ArrayLike, seed: int, duration: float = 60.0, b
     attitude = Rotation.from_euler("ZYX", np.stack([0.2 * t, pitch, roll], axis=-1))
     mean_rate = (attitude[:-1].inv() * attitude[1:]).as_rotvec() * RATE
     omega = np.vstack([mean_rate[:1], mean_rate])
-    phase, burst_index = t % 6.0, np.floor(t / 6.0)
+    phase, burst_index = t % period, np.floor(t / period)
     direction = np.stack([np.cos(1.3 * burst_index), np.sin(1.3 * burst_index), np.zeros_like(t)], axis=-1)
-    push = np.where((phase >= 2.0) & (phase < 3.0), burst, np.where((phase >= 3.0) & (phase < 4.0), -burst, 0.0))
+    first, second = (
+        (phase >= 2.0) & (phase < 2.0 + burst_time),
+        (phase >= 2.0 + burst_time) & (phase < 2.0 + 2 * burst_time),
+    )
+    push = np.where(first, burst, np.where(second, -burst, 0.0))
     linear_acceleration = direction * push[:, None]
     sensors = SENSORS_C.in_frame("flu")
     rng = np.random.default_rng(seed)

@@ -20,7 +20,9 @@ accelerometer reading, kinematics.py):
 - correction: measurement a_k with variance Theta / dt; Joseph form for the covariance, so it
   stays symmetric positive definite. Theta is adapted to linear accelerations by default:
   Theta (1 + D / s^2), D the mean square of the innovation (`accel_lowpass.disturbance_factor`,
-  `accel_disturbance_scale` s; 0 keeps Theta fixed, as in the seed).
+  `accel_disturbance_scale` s; 0 keeps Theta fixed, as in the seed). The bias rows of the gain, and
+  the bias random walk, are scaled by 1 / (1 + D / s_b^2) (`bias_disturbance_scale` s_b, `_bias_hold`:
+  a partial update, so that a sustained linear acceleration is not learnt as a gyro bias; 0: off).
 - at rest (`rest_detection.rest_detected`) a second measurement: the gyro reading w = x2 + noise,
   C = [0, I3], variance `rest_bias_noise` / dt (the zero angular rate update, `_rest_correct`).
 All are computed by 3x3 blocks: the bias rows of F are [0, I] and C = [I, 0] or [0, I], so no product
@@ -57,16 +59,18 @@ from uav_attitude_est.core.params import (
 # error of about 1.8 % over 1 s: scale factor, misalignment and the rest of what grows with the rate),
 # so the crossover sqrt(Sigma_g / Theta) is 0.02 rad/s when still and 0.39 rad/s at 1 rad/s (before a
 # linear acceleration raises Theta); a bias random walk of 3e-6 rad^2/s^3; P(0) of the bias 0.1
-# rad^2/s^2, an 18 deg/s standard deviation; the rest detection (rest_bias_noise 1e-3 rad^2/s).
-# Chosen on every real recording together from a grid (benchmarks/batista_grid.py: scale_factor_noise
-# 0 / 0.008 / 0.03, Theta 0.1 / 0.2 / 0.4, P(0) 1e-2 / 0.1, random walk 1e-6 / 3e-6,
-# accel_disturbance_scale 1 / 2 / 3 / 5), the setting whose worst ratio to VQF's error over the
-# datasets is the lowest among those that learn a 5 deg/s bias in hover with translational bursts with
-# a 15 % margin (test_accuracy.py). With any one dataset left out the setting chosen is still below
-# VQF on it (BROAD left out: 0.98 times VQF's error on BROAD; the leave-one-dataset-out check,
-# BENCHMARKS.md). Before accel_disturbance_scale was in the grid (fixed at 5), BROAD left out chose
-# a setting 1.08 times VQF's error on BROAD: the rate-scaled gyro noise that justa and px4 want
-# follows BROAD's translations unless the accelerometer's noise adapts at a lower acceleration.
+# rad^2/s^2, an 18 deg/s standard deviation; the rest detection (rest_bias_noise 1e-3 rad^2/s); the
+# bias held under linear acceleration by 1 / (1 + D / (2 m/s^2)^2) (bias_disturbance_scale 2).
+# Chosen on every real recording together from a grid (benchmarks/batista_grid.py, session 6:
+# scale_factor_noise 0.008 / 0.03, Theta 0.1 / 0.2, P(0) 1e-2 / 0.1, random walk 1e-6 / 3e-6 / 1e-5,
+# accel_disturbance_scale 1 / 2 / 3, bias_disturbance_scale 0 / 1 / 2 / 4), the setting whose worst
+# ratio to VQF's error over the datasets is the lowest among those that learn a 5 deg/s bias in hover
+# with translational bursts with a 15 % margin (test_accuracy.py). With any one dataset left out the
+# setting chosen is still below VQF on it (BROAD left out: 0.971 times VQF's error on BROAD, 0.976
+# without the bias hold; the leave-one-dataset-out check, BENCHMARKS.md). Before
+# accel_disturbance_scale was in the grid (fixed at 5), BROAD left out chose a setting 1.08 times
+# VQF's error on BROAD: the rate-scaled gyro noise that justa and px4 want follows BROAD's
+# translations unless the accelerometer's noise adapts at a lower acceleration.
 
 
 @dataclass(frozen=True)
@@ -95,6 +99,16 @@ class BatistaParams(CommonParams):
     )
     initial_bias_variance: float = positive("rad^2/s^2", "P(0)[3:6,3:6]: variance of the initial gyro bias", 0.1)
     accel_disturbance_scale: float = accel_disturbance_scale(2.0)
+    bias_disturbance_scale: float = spec(
+        2.0,
+        "m/s^2",
+        "bias hold under linear acceleration: the accelerometer correction's gain on the gyro bias and the "
+        "bias random walk times 1 / (1 + D / this^2), D the mean square of the accelerometer's innovation "
+        "over accel_disturbance_time (as accel_disturbance_scale's): the linear-acceleration level at which "
+        "the bias is learnt at half its rate, so that a sustained linear acceleration is not learnt as a "
+        "gyro bias (a partial update, Brink 2017). 0: the full Kalman gain (the seed's filter)",
+        minimum=0.0,
+    )
     accel_disturbance_time: float = accel_disturbance_time()
     rest_bias_noise: float = rest_bias_noise()
     rest_gyro_threshold: float = rest_gyro_threshold()
@@ -136,6 +150,7 @@ PARAMS = km.record_dtype(
         ("initial_gravity_variance", np.float64),
         ("initial_bias_variance", np.float64),
         ("accel_disturbance_scale", np.float64),
+        ("bias_disturbance_scale", np.float64),
         ("accel_disturbance_time", np.float64),
         ("rest_bias_noise", np.float64),
         ("rest_gyro_threshold", np.float64),
@@ -198,6 +213,29 @@ def _transition(scratch, dt, y):
         m[i, 2] = j1 * y[0] - j0 * y[1]
 
 
+@inline
+def _bias_hold(state, p):
+    """The bias's share 1 / (1 + D / s_b^2) of the accelerometer correction and of its random walk
+    (`bias_disturbance_scale` s_b; 1 when s_b = 0), D the power of the linear accelerations as last
+    measured (`accel_lowpass.measure_disturbance`).
+
+    A sustained linear acceleration that the accelerometer's low-pass does not remove (a slow
+    translation, a centripetal acceleration while turning) tilts the measured gravity for seconds;
+    the full gain turns part of that tilt into a gyro bias through the cross-covariance P_gb, which
+    then drives the attitude wrong once the acceleration is over. So while D is large the bias rows of
+    the gain are scaled down: the partial update of a partial-update Schmidt-Kalman filter (Brink,
+    J. Guidance, Control, and Dynamics 40(9), 2017; 0 would be Schmidt's consider state), the
+    covariance by the Joseph form, which holds for any gain. Its random walk is scaled with it:
+    otherwise P_bb grows while the bias is held, and the first quiet samples then learn it at a jump
+    (measured with a first version that scaled the gain alone, s_b = 1 m/s^2: BROAD's slow translation
+    0.318 -> 0.347 deg; gain and walk together 0.283; BENCHMARKS.md, session 6, and
+    benchmarks/bias_hold.py)."""
+    scale = p.bias_disturbance_scale
+    if scale <= 0.0:
+        return 1.0
+    return 1.0 / (1.0 + state.disturbance / (scale * scale))
+
+
 @njit
 def _predict(state, scratch, p, dt):
     """x <- F x and P- = F P F^T + (F Sigma F^T + Sigma) dt / 2, Sigma = diag(sigma_g I3, sigma_b I3),
@@ -223,7 +261,7 @@ def _predict(state, scratch, p, dt):
             fp_gg[i, j], fp_gb[i, j] = a_ij, b_ij
     rate = scratch.rate  # the gyro's rate-proportional errors: Sigma_g + scale_factor_noise |w|^2
     sigma_g = p.gravity_process_noise + p.scale_factor_noise * (rate[0] ** 2 + rate[1] ** 2 + rate[2] ** 2)
-    sigma_b, half_dt = p.bias_process_noise, 0.5 * dt
+    sigma_b, half_dt = p.bias_process_noise * _bias_hold(state, p), 0.5 * dt
     for i in range(3):
         for j in range(i, 3):
             total, noise = 0.0, 2.0 * sigma_g if i == j else 0.0
@@ -238,10 +276,10 @@ def _predict(state, scratch, p, dt):
 
 
 @inline
-def _update(state, scratch, first, r0, r1, r2, variance):
+def _update(state, scratch, first, r0, r1, r2, variance, bias_gain):
     """The Kalman update by a measurement of one 3-block of the state, C = [I3, 0] (first = 0: x1) or
     [0, I3] (first = 3: x2), innovation (r0, r1, r2), variance `variance` I3:
-    K = P- C^T (C P- C^T + variance I)^-1 and the Joseph form
+    K = P- C^T (C P- C^T + variance I)^-1, its bias rows times `bias_gain` (`_bias_hold`), and the Joseph form
     P = (I - K C) P- (I - K C)^T + variance K K^T (symmetric positive definite whatever the
     rounding), with (I - K C) P- = P- - K (C P-); only the upper triangle is computed, then mirrored."""
     cov, gain, inverse, joseph = state.cov, scratch.gain, scratch.inverse, scratch.joseph
@@ -255,6 +293,10 @@ def _update(state, scratch, first, r0, r1, r2, variance):
             gain[i, j] = (
                 cov[i, first] * inverse[0, j] + cov[i, first + 1] * inverse[1, j] + cov[i, first + 2] * inverse[2, j]
             )
+    if bias_gain != 1.0:
+        for i in range(3, 6):
+            for j in range(3):
+                gain[i, j] *= bias_gain
     gravity, bias = state.gravity, state.bias
     for i in range(3):
         gravity[i] += gain[i, 0] * r0 + gain[i, 1] * r1 + gain[i, 2] * r2
@@ -279,10 +321,13 @@ def _update(state, scratch, first, r0, r1, r2, variance):
 @inline
 def _correct(state, scratch, p, dt):
     """y = a_k (or its low-pass, `a_measured`) = x1 + noise, C = [I3, 0], variance Theta / dt (Theta
-    adapted, `accel_lowpass.disturbance_factor`)."""
+    adapted, `accel_lowpass.disturbance_factor`), the bias's gain held under linear acceleration
+    (`_bias_hold`)."""
+    if p.accel_disturbance_scale <= 0.0 and p.bias_disturbance_scale > 0.0:  # D for the bias hold alone
+        accel_lowpass.measure_disturbance(state, p, dt, scratch.a_now, state.gravity, 1.0)
     variance = p.accel_noise * accel_lowpass.disturbance_factor(state, p, dt, scratch.a_now, state.gravity, 1.0) / dt
     y, g = scratch.a_measured, state.gravity
-    _update(state, scratch, 0, y[0] - g[0], y[1] - g[1], y[2] - g[2], variance)
+    _update(state, scratch, 0, y[0] - g[0], y[1] - g[1], y[2] - g[2], variance, _bias_hold(state, p))
 
 
 @inline
@@ -292,7 +337,7 @@ def _rest_correct(state, scratch, p, dt):
     Principles of GNSS, Inertial, and Multisensor Integrated Navigation Systems, 2nd ed. 2013,
     sec. 15.3.3)."""
     w, b = scratch.w_mean, state.bias
-    _update(state, scratch, 3, w[0] - b[0], w[1] - b[1], w[2] - b[2], p.rest_bias_noise / dt)
+    _update(state, scratch, 3, w[0] - b[0], w[1] - b[1], w[2] - b[2], p.rest_bias_noise / dt, 1.0)
 
 
 @njit
@@ -420,5 +465,6 @@ SPEC = ModeSpec(
         ("bias_process_noise", 1e-8),
         ("initial_bias_variance", 1e-4),
         ("accel_disturbance_scale", 0.0),
+        ("bias_disturbance_scale", 0.0),
     ),
 )
