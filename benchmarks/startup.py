@@ -19,7 +19,9 @@ spawned and measures, from the spawn:
 - parameters: its get_parameters service has answered a request (`ros2 param get`);
 - ready: it has logged "filter ready" (or, for a node without it, its "ready" line), by the log stamp;
 - estimate: the first /attitude_est arrived; and how many of the samples sent after its
-  subscription matched got an estimate (queued samples are processed when the filter is ready).
+  subscription matched got an estimate (queued samples are processed when the filter is ready);
+- RSS MB: the node process's resident memory then (a child process that compiled for it, on the
+  first start, has exited by then: `api.warm_up_in_child`).
 
 and, in a separate start, `cpu`: the CPU seconds (process_time: interpreter, imports, rclpy.init,
 the node's construction; for a node that compiles in its constructor, the compilation too) until the
@@ -62,6 +64,8 @@ import threading
 import time
 from pathlib import Path
 from typing import Any
+
+from node_memory import rss_mb
 
 ROOT = Path(__file__).resolve().parents[1]
 RATE = 200.0  # Hz, IMU samples sent by the probe
@@ -240,6 +244,7 @@ def measure(source: Path, mode: str, cache: str, traced: bool = False) -> dict[s
             if node.poll() is not None:
                 raise RuntimeError("kf_estimator exited:\n" + "".join(ln for _, ln in lines))
             executor.spin_once(timeout_sec=min(0.005, max(0.0, next_sample - time.perf_counter())))
+        rss = rss_mb(node.pid)
     finally:
         node.terminate()
         node.wait(20)
@@ -248,6 +253,7 @@ def measure(source: Path, mode: str, cache: str, traced: bool = False) -> dict[s
         rclpy.shutdown(context=context)
     result: dict[str, Any] = {k: events.get(k, float("nan")) for k in COLUMNS}
     result["estimates"] = f"{len(estimates)}/{matched_sent}"
+    result["rss"] = rss
     stages = (STAGE_LINE.match(line) for _, line in lines)
     result["stages"] = {m["name"]: (float(m["wall"]) - start_wall, float(m["cpu"])) for m in stages if m}
     return result
@@ -319,7 +325,8 @@ def main() -> None:
     sources = args.source or [ROOT]
     pyc = "written and used" if WRITE_PYC or not os.environ.get("PYTHONDONTWRITEBYTECODE") else "not written"
     print(f"kf_estimator mode {args.mode}, IMU at {RATE:g} Hz from the spawn; seconds from the spawn; bytecode {pyc}")
-    header = f"{'source':28s}{'numba cache':>13s}" + "".join(f"{c:>11s}" for c in COLUMNS) + f"{'estimates':>12s}"
+    header = f"{'source':28s}{'numba cache':>13s}" + "".join(f"{c:>11s}" for c in COLUMNS)
+    header += f"{'estimates':>12s}{'RSS MB':>9s}"
     print(header)
     breakdowns = []
     for source in sources:
@@ -333,7 +340,7 @@ def main() -> None:
                 r = measure(source.resolve(), args.mode, cache, traced=args.breakdown)
                 r["cpu"] = cpu["node"][0]
                 figures = "".join(f"{r[c]:11.2f}" for c in COLUMNS)
-                print(f"{str(source)[-28:]:28s}{label:>13s}{figures}{r['estimates']:>12s}", flush=True)
+                print(f"{str(source)[-28:]:28s}{label:>13s}{figures}{r['estimates']:>12s}{r['rss']:9.1f}", flush=True)
                 breakdowns.append((str(source)[-28:], label, r, cpu))
     if args.breakdown:
         print_breakdown(breakdowns)

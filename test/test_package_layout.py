@@ -179,3 +179,23 @@ def test_numba_is_imported_without_coverage_unless_a_measurement_runs():
     ]
     assert runs[0].stdout.splitlines() == ["False False", "Coverage"]
     assert runs[1].stdout.splitlines() == ["True True", "Coverage"]
+
+
+@pytest.mark.slow
+def test_first_start_compiles_in_a_child_process_and_loads_its_cache(tmp_path):
+    """Memory (core/api.py `warm_up_in_child`): numba's compiler keeps the memory it used, about 210 MB
+    of a node that compiled its step at its first start after an install. The node's warm-up has a
+    child process compile the step into an empty numba cache; the node's own process then loads it
+    (a cache hit, no compilation of its own), and a later start loads it without a child."""
+    code = (
+        "from uav_attitude_est.core import api, modes\n"
+        "print(api.warm_up_in_child('scalar'))\n"
+        "stats = modes.get('scalar').run_batch.stats\n"
+        "print(sum(stats.cache_hits.values()), sum(stats.cache_misses.values()))\n"
+    )
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    env.pop("NUMBA_DISABLE_JIT", None)
+    runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env)]
+    runs.append(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env))
+    assert runs[0].stdout.splitlines() == ["compiled in a child process, loaded from numba's cache", "1 0"]
+    assert runs[1].stdout.splitlines() == ["loaded from numba's cache", "1 0"]

@@ -10,13 +10,16 @@ Python objects.
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from uav_attitude_est.core import modes, smoother
+from uav_attitude_est.core import jit, modes, smoother
 from uav_attitude_est.core.frames import vectors_in_frame
 from uav_attitude_est.core.params import STANDARD_GRAVITY, CommonParams
 from uav_attitude_est.core.status import BY_CODE, SampleStatus
@@ -249,6 +252,40 @@ def warm_up(mode: str) -> None:
     f = AttitudeFilter(mode)
     f.update(0.0, (0.0, 0.0, 0.0), (0.0, 0.0, STANDARD_GRAVITY))
     f.update(0.01, (0.0, 0.0, 0.0), (0.0, 0.0, STANDARD_GRAVITY))
+
+
+# the child of warm_up_in_child: compiles the mode's step (numba writes its cache), then marks it
+_COMPILE_CHILD = (
+    "import sys; from uav_attitude_est.core import api; "
+    "api.warm_up(sys.argv[1]); api.compiled_marker(sys.argv[1]).touch()"
+)
+
+
+def compiled_marker(mode: str) -> Path:
+    """The file that says this numba cache (jit.CACHE_DIR, one per version of the core) holds `mode`'s step."""
+    return jit.CACHE_DIR / f"{mode}.compiled"
+
+
+def warm_up_in_child(mode: str) -> str:
+    """`warm_up(mode)`, its compilation (when numba's cache does not hold the step yet) done by a
+    child process, so that this one only loads the cache. Says which happened.
+
+    numba's LLVM keeps the memory it compiled with: a node that compiled its step at its first
+    start after an install kept about 380 MB resident, against about 170 MB after a start that
+    loaded the cache (BENCHMARKS.md, "Node start-up"). The child compiles and writes the cache,
+    then exits; this process loads it as every later start does, the same machine code (core/jit.py).
+    If the child fails (a cache folder it cannot write, say), this process compiles, as before."""
+    loaded = getattr(modes.get(mode).run_batch, "signatures", None)  # None: NUMBA_DISABLE_JIT
+    how = "already in this process" if loaded else "loaded from numba's cache"
+    if loaded == [] and not compiled_marker(mode).exists():
+        child = subprocess.run([sys.executable, "-c", _COMPILE_CHILD, mode], capture_output=True, text=True)
+        if child.returncode == 0:
+            how = "compiled in a child process, loaded from numba's cache"
+        else:
+            last = (child.stderr.strip().splitlines() or ["no output"])[-1]
+            how = f"compiled here: the compiling child process failed ({last})"
+    warm_up(mode)
+    return how
 
 
 def make_filter(mode: str = "batista", params: CommonParams | None = None, **values: Any) -> AttitudeFilter:

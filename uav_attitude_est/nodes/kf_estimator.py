@@ -6,7 +6,9 @@ the mode change at run time (a mode change starts a new filter); QoS parameters 
 Its status goes to /diagnostics once a second (nodes/diagnostics.py).
 
 Start-up: the node, its parameters and its subscription exist at once; the core's compiled step is
-compiled (or loaded from numba's cache) in a background thread. Samples arriving meanwhile are
+loaded from numba's cache in a background thread (on the first start after an install, a child
+process compiles it first, so that this process does not keep the compiler's memory:
+`api.warm_up_in_child`). Samples arriving meanwhile are
 queued (up to STARTUP_QUEUE, the oldest dropped and counted beyond) and processed, in order, when
 the filter is ready ("filter ready" is logged).
 
@@ -65,6 +67,7 @@ class KfEstimator(Node):
         self._compiled = self.create_guard_condition(self._on_compiled)
         self._compile_error: BaseException | None = None
         self._compile_seconds = 0.0
+        self._compiled_how = ""
         # destroy_node may come while the compile runs (a node stopped at once): the thread must not
         # then trigger the destroyed guard condition
         self._lifetime = threading.Lock()
@@ -80,7 +83,7 @@ class KfEstimator(Node):
         """Background thread: compile the mode's step, then wake the executor (`_on_compiled`)."""
         start = time.perf_counter()
         try:
-            api.warm_up(mode)
+            self._compiled_how = api.warm_up_in_child(mode)
         except BaseException as exc:  # noqa: BLE001 - handed to the executor thread, raised there
             self._compile_error = exc
         self._compile_seconds = time.perf_counter() - start
@@ -99,7 +102,7 @@ class KfEstimator(Node):
             raise self._compile_error
         self.handler = KfHandler(self.config)  # a mode set meanwhile compiles at its first sample
         self.get_logger().info(
-            f"filter ready, mode {self.config.mode!r} ({self._compile_seconds:.1f} s to compile or load); "
+            f"filter ready, mode {self.config.mode!r} ({self._compiled_how}, {self._compile_seconds:.1f} s); "
             f"processing the {len(self.queued)} sample(s) queued meanwhile ({self.dropped_at_start} dropped)"
         )
         while self.queued:
