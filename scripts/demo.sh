@@ -24,8 +24,8 @@ cleanup() {
 }
 trap cleanup EXIT
 
-wait_for() {  # wait_for FILE TEXT: until TEXT appears in FILE (60 s at most)
-    for _ in $(seq 600); do
+wait_for() {  # wait_for FILE TEXT [SECONDS]: until TEXT appears in FILE (60 s unless given)
+    for _ in $(seq $((${3:-60} * 10))); do
         grep -q "$2" "$1" 2>/dev/null && return 0
         sleep 0.1
     done
@@ -37,7 +37,9 @@ wait_for() {  # wait_for FILE TEXT: until TEXT appears in FILE (60 s at most)
 echo "== kf_estimator (mode $MODE) on /imu/data_raw, domain $ROS_DOMAIN_ID"
 kf_estimator --ros-args -p mode:="$MODE" -p reliability:=reliable -p qos_depth:=1000 >"$WORK/node.log" 2>&1 &
 NODE_PID=$!
-wait_for "$WORK/node.log" "ready"
+# the filter compiled (the first run after the set-up: seconds, a minute on a loaded machine) or loaded
+# from numba's cache, so that the bag is played into a running filter, not into its start-up queue
+wait_for "$WORK/node.log" "filter ready" 300
 
 python -m uav_attitude_est record "$OUT" /attitude_est /gyro_bias /imu/data /roll_pitch /ground_truth/orientation \
     >"$WORK/record.log" 2>&1 &
