@@ -20,15 +20,15 @@ kf_estimator:
     max_gap: 1.0
     augmented:
       angle_process_noise: [3.0e-05, 3.0e-05]
-      measurement_noise: [0.0003, 0.0003]
+      measurement_noise: [3.0e-06, 3.0e-06]
       initial_angle_variance: 0.1
-      accel_disturbance_scale: 5.0
+      accel_disturbance_scale: 0.125
       accel_disturbance_time: 0.5
-      scale_factor_noise: 3.0e-05
+      scale_factor_noise: 0.0001
       initial_rest_bias_variance: 0.1
       rest_bias_noise: 0.001
       rest_gyro_threshold: 0.03490658503988659
       rest_accel_threshold: 0.5
       rest_time: 1.5
-      bias_process_noise: [1.0e-08, 1.0e-08]
+      bias_process_noise: [1.0e-09, 1.0e-09]
       initial_bias_variance: 0.0001

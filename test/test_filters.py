@@ -9,7 +9,6 @@ from uav_attitude_est.core import design, modes
 from uav_attitude_est.core.frames import vectors_in_frame
 from uav_attitude_est.core.inclinometer import roll_pitch_from_accel
 from uav_attitude_est.core.modes import seed_filter_params
-from uav_attitude_est.core.params import SEED_FILTER_COMMON
 from uav_attitude_est.core.params import STANDARD_GRAVITY as GRAVITY
 from uav_attitude_est.core.rotations import inclination_error, roll_pitch_from_quaternion, tilt_quaternion
 from uav_attitude_est.core.status import SampleStatus
@@ -93,17 +92,12 @@ def test_augmented_on_the_seeds_linear_simulations(shape):
     accel = GRAVITY * np.stack([np.zeros_like(t), np.sin(measured), np.cos(measured)], axis=-1)  # gives `measured`
     bias = 0.3
     gyro = np.stack([rate_input + bias + rng.normal(0.0, np.sqrt(0.2), len(t)), 0 * t, 0 * t], axis=-1)
+    # the seed's filter: every issue-8 choice off (the adaptive accelerometer noise too: its default
+    # scale would take this accelerometer's 0.45 rad noise for linear acceleration)
+    seed_filter = seed_filter_params("augmented")
+    seed_filter.update(angle_process_noise=(1, 1), bias_process_noise=(1, 1), measurement_noise=(1, 1))
     est = estimate(
-        t,
-        gyro,
-        accel,
-        mode="augmented",
-        angle_process_noise=(1, 1),
-        bias_process_noise=(1, 1),
-        measurement_noise=(1, 1),
-        initial_angle_variance=1.0,
-        initial_bias_variance=1.0,
-        **SEED_FILTER_COMMON,  # the seed's filter: issue 8's choices off
+        t, gyro, accel, mode="augmented", initial_angle_variance=1.0, initial_bias_variance=1.0, **seed_filter
     )
     late = t >= 20.0
     angle_error = np.angle(np.exp(1j * (est.roll - roll)))

@@ -163,9 +163,12 @@ def rest_accel_threshold() -> Any:
     return positive("m/s^2", "rest: the accelerometer within this of its 0.5 s low-pass (VQF's 0.5)", 0.5)
 
 
-def rest_time() -> Any:
-    """How long (s) the rest detector's thresholds must hold before the gyro measures its bias."""
-    return positive("s", "rest: the thresholds held for this long before the gyro measures its bias (VQF's 1.5)", 1.5)
+def rest_time(default: float = 1.5) -> Any:
+    """How long (s) the rest detector's thresholds must hold before the gyro measures its bias; `default`
+    the mode's."""
+    return positive(
+        "s", "rest: the thresholds held for this long before the gyro measures its bias (VQF's 1.5)", default
+    )
 
 
 def rule_of(f: dataclasses.Field) -> Rule:

@@ -32,7 +32,7 @@ from uav_attitude_est.core import kinematics as km
 from uav_attitude_est.core.jit import inline, njit
 from uav_attitude_est.core.modes import scalar
 from uav_attitude_est.core.modes.contract import ComplementaryPair, ModeSpec, NoiseStatistics, Sweep
-from uav_attitude_est.core.params import positive
+from uav_attitude_est.core.params import accel_disturbance_scale, positive, rest_time
 
 
 @dataclass(frozen=True)
@@ -40,14 +40,17 @@ class AugmentedParams(scalar.ScalarParams):
     """Angle and gyro bias per axis, seed eqs. (11)-(13), (23)-(25): the scalar filter's
     parameters and those of the bias state."""
 
-    # Default tuning (issue 8), the best of a grid on every real recording together with the
-    # accelerometer low-pass of 1 s (BENCHMARKS.md): R = 3e-4 (was 1e-3). P(0)[1,1] stays 1e-4: with
-    # 1e-2 (0.03 deg better on the recordings) a restart in motion takes more than 5 s to settle
-    # (test_bad_samples: 1.3 deg mean 5-20 s after it, against 0.18 deg), the per-axis model
-    # mistaking the turning for bias.
-    # Q = 3e-5 (was 1e-4) with Q's part that grows with the rate, scale_factor_noise 3e-5 s: of Q 1e-4 /
-    # 3e-5 / 1e-5 / 3e-6 with it 1e-5 to 2e-4, on every recording together, better than before on all
-    # four datasets (BENCHMARKS.md).
+    # Default tuning (issue 8, session 6), re-chosen with the rest detection by batista's rule (one
+    # setting for every real recording, the lowest worst ratio to VQF over the datasets, among the
+    # settings no worse than the former defaults in a hover with gyro biases of up to 5 deg/s:
+    # benchmarks/modes_grid.py, BENCHMARKS.md "Session 6"), Q = 3e-5 kept (only ratios set the gains):
+    # R = 3e-6 (was 3e-4; 1e-3 before issue 8) with the adaptive accelerometer noise's scale 0.125 m/s^2
+    # (was 5): the accelerometer trusted much more while its innovation is small, much less in linear
+    # accelerations; the rate-scaled Q 1e-4 s (was 3e-5), the bias random walk 1e-9 (was 1e-8); rest
+    # detected after 1.5 s as before (scalar's 0.5 s: 0.0002 deg worse on BROAD, better on dfjimu).
+    # P(0)[1,1] stays 1e-4: with 1e-2 (0.03 deg better on the recordings, session 3) a restart in
+    # motion takes more than 5 s to settle (test_bad_samples: 1.3 deg mean 5-20 s after it, against
+    # 0.18 deg), the per-axis model mistaking the turning for bias.
     angle_process_noise: tuple[float, float] = positive(
         "rad^2/s",
         "Q (Q[0,0] in augmented): intensity of the gyro angle random walk, [roll, pitch]",
@@ -55,16 +58,19 @@ class AugmentedParams(scalar.ScalarParams):
         length=2,
     )
     measurement_noise: tuple[float, float] = positive(
-        "rad^2*s", "R: intensity of the inclinometer angle noise, [roll, pitch]", (3e-4, 3e-4), length=2
+        "rad^2*s", "R: intensity of the inclinometer angle noise, [roll, pitch]", (3e-6, 3e-6), length=2
     )
+    accel_disturbance_scale: float = accel_disturbance_scale(0.125)
+    scale_factor_noise: float = scalar.scale_factor_noise(1e-4)
     bias_process_noise: tuple[float, float] = positive(
-        "rad^2/s^3", "Q[1,1]: intensity of the gyro bias random walk, [roll (x), pitch (y)]", (1e-8, 1e-8), length=2
+        "rad^2/s^3", "Q[1,1]: intensity of the gyro bias random walk, [roll (x), pitch (y)]", (1e-9, 1e-9), length=2
     )
     initial_bias_variance: float = positive("rad^2/s^2", "P(0)[1,1]: variance of the initial gyro bias", 1e-4)
     # Rest detection (scalar's fields, issue 8, session 5): what it buys is the z bias, which nothing else
     # here measures (BROAD's trials start at rest with a z bias of about 0.5 deg/s: its mean error 0.632
     # -> 0.588 deg); the x and y biases are learnt from the accelerometer at rest already (within 0.03
     # deg/s). initial_rest_bias_variance is z's prior.
+    rest_time: float = rest_time(1.5)
 
 
 STATE = km.record_dtype(
@@ -305,5 +311,6 @@ SPEC = ModeSpec(
         ("accel_disturbance_scale", 0.0),
         ("scale_factor_noise", 0.0),
         ("rest_bias_noise", 0.0),
+        ("bias_process_noise", (1e-8, 1e-8)),
     ),
 )

@@ -23,6 +23,7 @@ the bias subtracted is the `gyro_bias` output.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -42,12 +43,32 @@ from uav_attitude_est.core.params import (
     spec,
 )
 
-# Default tuning (issue 8): the inclinometer angles of the accelerometer low-passed in an inertial
-# frame (accel_lowpass_time, 1 s), with a gyro-to-inclinometer crossover of sqrt(Q/R) = 1 rad/s:
-# the best of a grid over R and the time constant on every real recording together
-# (BENCHMARKS.md; before: R = 1e-3 on the raw reading, crossover 0.32 rad/s). Q grows with the
-# rate by scale_factor_noise 3e-5 s (batista's 0.008 m^2/s^3 is g^2 times 8e-5 s; of 1e-5, 3e-5 and
-# 5e-5, on every recording together, 3e-5 is better than none on all four datasets, BENCHMARKS.md).
+# Default tuning (issue 8). The inclinometer angles of the accelerometer low-passed in an inertial
+# frame (accel_lowpass_time, 1 s), with a gyro-to-inclinometer crossover of sqrt(Q/R) = 1 rad/s
+# (before: R = 1e-3 on the raw reading, crossover 0.32 rad/s); Q grows with the rate by
+# scale_factor_noise 3e-5 s (batista's 0.008 m^2/s^3 is g^2 times 8e-5 s). Re-chosen with the rest
+# detection in session 6 by batista's rule (one setting for every real recording, the lowest worst
+# ratio to VQF over the datasets, among the settings no worse than these in a hover with gyro biases
+# of up to 5 deg/s: benchmarks/modes_grid.py, BENCHMARKS.md "Session 6"): only rest_time moves, 1.5 ->
+# 0.5 s (dfjimu has short rests only). The settings better on BROAD (a larger R, a smaller adaptive
+# noise scale: 0.555 deg with R 3e-4 and 1 m/s^2, below VQF's 0.557) follow an unlearnt gyro bias
+# (57 deg in that hover, against 14.7): this model has no state for it.
+MEASUREMENT_NOISE = 1e-4
+SCALE_FACTOR_NOISE = 3e-5
+ACCEL_DISTURBANCE_SCALE = 5.0
+REST_TIME = 0.5
+
+
+def scale_factor_noise(default: float) -> Any:
+    """The field `scale_factor_noise` (s) of scalar's and augmented's records; `default` the mode's."""
+    return spec(
+        default,
+        "s",
+        "Q grows by this times |w|^2 (w the bias-corrected rate, rad/s): the gyro's scale-factor and "
+        "misalignment errors, proportional to the rate, as white noise (the relative rate error's "
+        "variance times its correlation time). 0: a fixed Q (the seed's filter)",
+        minimum=0.0,
+    )
 
 
 @dataclass(frozen=True)
@@ -61,19 +82,12 @@ class ScalarParams(CommonParams):
         length=2,
     )
     measurement_noise: tuple[float, float] = positive(
-        "rad^2*s", "R: intensity of the inclinometer angle noise, [roll, pitch]", (1e-4, 1e-4), length=2
+        "rad^2*s", "R: intensity of the inclinometer angle noise, [roll, pitch]", (MEASUREMENT_NOISE,) * 2, length=2
     )
     initial_angle_variance: float = positive("rad^2", "P(0)[0,0]: variance of the first inclinometer angle", 0.1)
-    accel_disturbance_scale: float = accel_disturbance_scale()
+    accel_disturbance_scale: float = accel_disturbance_scale(ACCEL_DISTURBANCE_SCALE)
     accel_disturbance_time: float = accel_disturbance_time()
-    scale_factor_noise: float = spec(
-        3e-5,
-        "s",
-        "Q grows by this times |w|^2 (w the bias-corrected rate, rad/s): the gyro's scale-factor and "
-        "misalignment errors, proportional to the rate, as white noise (the relative rate error's "
-        "variance times its correlation time). 0: a fixed Q (the seed's filter)",
-        minimum=0.0,
-    )
+    scale_factor_noise: float = scale_factor_noise(SCALE_FACTOR_NOISE)
 
     # Rest detection (issue 8, session 5): at rest the gyro measures its bias, which this model has no
     # state for (BROAD's trials start at rest, biases up to 0.5 deg/s: scalar's mean error there 0.806
@@ -87,7 +101,7 @@ class ScalarParams(CommonParams):
     rest_bias_noise: float = rest_bias_noise()
     rest_gyro_threshold: float = rest_gyro_threshold()
     rest_accel_threshold: float = rest_accel_threshold()
-    rest_time: float = rest_time()
+    rest_time: float = rest_time(REST_TIME)
 
 
 STATE = km.record_dtype(
