@@ -194,9 +194,9 @@ def test_the_accelerometer_is_trusted_less_during_strong_linear_accelerations(mo
     # hover with bursts of 4 m/s^2 (a 24 deg error of the accelerometer's angle), no gyro bias, the
     # error from 15 s on is 0.87-0.96 of the fixed-noise filter's for every mode (seeds 0-2; scalar
     # 0.88-0.89; batista 0.71-0.79 (its s is 2 m/s^2, and its bias hold stays on): 1.07-1.18 deg against
-    # 1.41-1.58 (0.82-0.83 without the hold, session 5); augmented 0.93-0.96: 1.78-2.10
-    # against 1.90-2.20, less than with its former fixed Q of 1e-4, 0.87-0.89 of 2.11-2.29 against
-    # 2.41-2.58, since its smaller Q already trusts the accelerometer less). The bound: 0.97. At the 1 m/s^2 of the bias
+    # 1.41-1.58 (0.82-0.83 without the hold, session 5); augmented 0.20-0.22 since session 6: 1.01-1.12
+    # deg against 4.92-4.96, its small R (3e-6) is only right with the noise adapted, s 0.125 m/s^2;
+    # 0.93-0.96 with session 5's R 3e-4 and s 5). The bound: 0.97. At the 1 m/s^2 of the bias
     # test above, D stays far below s^2 and the errors move by less than 0.05 deg.
     for seed in (0, 1):
         t, gyro, accel, truth = hover_with_bursts(np.zeros(3), seed, burst=4.0)
@@ -206,3 +206,36 @@ def test_the_accelerometer_is_trusted_less_during_strong_linear_accelerations(mo
             for values in ({}, {"accel_disturbance_scale": 0.0})
         ]
         assert errors[0] < 0.97 * errors[1], (seed, errors)
+
+
+# session 5's defaults of what modes_grid.py searched (README: how the defaults were chosen)
+SESSION_5 = {
+    "scalar": {"measurement_noise": (1e-4, 1e-4), "scale_factor_noise": 3e-5, "accel_disturbance_scale": 5.0},
+    "augmented": {
+        "measurement_noise": (3e-4, 3e-4),
+        "scale_factor_noise": 3e-5,
+        "accel_disturbance_scale": 5.0,
+        "bias_process_noise": (1e-8, 1e-8),
+    },
+}
+
+
+@pytest.mark.parametrize("mode", ["scalar", "augmented"])
+@pytest.mark.parametrize("bias_deg", [(5.0, -5.0, 2.0), (5.0, 5.0, 5.0), (-5.0, 5.0, -5.0), (2.0, -3.0, 1.0)])
+def test_scalar_and_augmented_follow_an_unlearnt_gyro_bias_no_more_than_before(mode, bias_deg):
+    # Their defaults were re-chosen (session 6) only among the settings no worse than the former ones
+    # in this hover: neither model learns every bias in motion (scalar none, augmented not z), and a
+    # smaller adaptive noise scale lets a tilt error from the bias raise the accelerometer's
+    # innovation, which lowers its weight, which lets the error grow (scalar 57 deg with R 3e-4 and
+    # s 1 m/s^2, its best settings on BROAD). Measured from 15 s on (seeds 0-2): scalar the same as
+    # before to the bit (7.1-14.8 deg: only rest_time moved, and this hover never rests), augmented
+    # 0.51-0.85 of before (0.88-3.67 deg against 1.14-4.22). Bound: not above before.
+    former = {**SESSION_5[mode], "rest_time": 1.5}
+    for seed in (0, 1):
+        t, gyro, accel, truth = hover_with_bursts(np.radians(bias_deg), seed)
+        after_15_s = t >= 15.0
+        errors = [
+            _rms_deg(inclination_error(estimate(t, gyro, accel, mode=mode, **values).quaternion, truth), after_15_s)
+            for values in ({}, former)
+        ]
+        assert errors[0] <= errors[1], (seed, errors)
