@@ -46,7 +46,8 @@ class AugmentedParams(scalar.ScalarParams):
     # benchmarks/modes_grid.py, BENCHMARKS.md "Session 6"), Q = 3e-5 kept (only ratios set the gains):
     # R = 3e-6 (was 3e-4; 1e-3 before issue 8) with the adaptive accelerometer noise's scale 0.125 m/s^2
     # (was 5): the accelerometer trusted much more while its innovation is small, much less in linear
-    # accelerations; the rate-scaled Q 1e-4 s (was 3e-5), the bias random walk 1e-9 (was 1e-8); rest
+    # accelerations (a drone's vibration counts: the seed's Experiment C hover noise, D about 0.016
+    # m^2/s^4, is s^2 and doubles R); the rate-scaled Q 1e-4 s (was 3e-5), the bias random walk 1e-9 (was 1e-8); rest
     # detected after 1.5 s as before (scalar's 0.5 s: 0.0002 deg worse on BROAD, better on dfjimu).
     # P(0)[1,1] stays 1e-4: with 1e-2 (0.03 deg better on the recordings, session 3) a restart in
     # motion takes more than 5 s to settle (test_bad_samples: 1.3 deg mean 5-20 s after it, against
