@@ -26,7 +26,9 @@ def disturbance_factor(state, p, dt, accel, direction, magnitude):
     Linear accelerations are not white noise of a fixed intensity: they come in bursts. Where their
     power D is large the accelerometer is trusted less: innovation-based adaptive estimation of the
     measurement noise (Mehra, IEEE Trans. Automatic Control 15(2), 1970). Near hover with a
-    converged filter D is the accelerometer's noise, far below s^2, and nothing changes.
+    converged filter D is the accelerometer's noise: far below s^2 at batista's and scalar's scales
+    (2 and 5 m/s^2), where nothing changes; about s^2 at augmented's 0.125 m/s^2, whose accelerometer
+    noise doubles in hover (docs/estimation.md).
     """
     scale = p.accel_disturbance_scale
     if scale <= 0.0:
