@@ -12,6 +12,7 @@ import os
 import re
 import subprocess
 import sys
+import time
 from importlib.metadata import entry_points
 from pathlib import Path
 
@@ -199,3 +200,38 @@ def test_first_start_compiles_in_a_child_process_and_loads_its_cache(tmp_path):
     runs.append(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env))
     assert runs[0].stdout.splitlines() == ["compiled in a child process, loaded from numba's cache", "1 0"]
     assert runs[1].stdout.splitlines() == ["loaded from numba's cache", "1 0"]
+
+
+@pytest.mark.slow
+def test_the_compiling_child_ends_with_the_node_that_started_it(tmp_path):
+    """A node stopped during its first start's compile (Ctrl-C) must not leave its compiler running: the
+    child ends with its parent (PR_SET_PDEATHSIG) instead of compiling on alone for tens of seconds."""
+    code = (
+        "import os, threading, time\n"
+        "from pathlib import Path\n"
+        "from uav_attitude_est.core import api\n"
+        "threading.Thread(target=api.warm_up_in_child, args=('augmented',), daemon=True).start()\n"
+        "time.sleep(2.0)\n"
+        "stats = (p.read_text().rsplit(')', 1)[1].split() for p in Path('/proc').glob('[0-9]*/stat'))\n"
+        "print([int(s[1]) for s in stats if int(s[1]) == os.getpid()] and 'compiling', flush=True)\n"
+        "os._exit(0)\n"
+    )
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    env.pop("NUMBA_DISABLE_JIT", None)
+    before = {p.name for p in Path("/proc").glob("[0-9]*")}
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env)
+    assert run.stdout.strip() == "compiling"  # the child was there, compiling, when the parent exited
+    deadline = time.monotonic() + 10.0
+    while time.monotonic() < deadline:
+        left = [p for p in Path("/proc").glob("[0-9]*") if p.name not in before and _is_compile_child(p)]
+        if not left:
+            break
+        time.sleep(0.1)
+    assert not left
+
+
+def _is_compile_child(proc: Path) -> bool:
+    try:
+        return b"compiled_marker" in (proc / "cmdline").read_bytes()
+    except OSError:
+        return False

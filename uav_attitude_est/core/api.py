@@ -10,6 +10,7 @@ Python objects.
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from dataclasses import dataclass
@@ -254,11 +255,20 @@ def warm_up(mode: str) -> None:
     f.update(0.01, (0.0, 0.0, 0.0), (0.0, 0.0, STANDARD_GRAVITY))
 
 
-# the child of warm_up_in_child: compiles the mode's step (numba writes its cache), then marks it
-_COMPILE_CHILD = (
-    "import sys; from uav_attitude_est.core import api; "
-    "api.warm_up(sys.argv[1]); api.compiled_marker(sys.argv[1]).touch()"
-)
+# the child of warm_up_in_child: compiles the mode's step (numba writes its cache), then marks it. On
+# Linux it ends with its parent (PR_SET_PDEATHSIG): a node stopped while compiling leaves no compiler.
+_COMPILE_CHILD = """
+import ctypes, os, signal, sys
+try:
+    ctypes.CDLL(None).prctl(1, signal.SIGTERM)
+except (AttributeError, OSError):
+    pass
+if os.getppid() != int(sys.argv[2]):
+    sys.exit("the node that started this compile has exited")
+from uav_attitude_est.core import api
+api.warm_up(sys.argv[1])
+api.compiled_marker(sys.argv[1]).touch()
+"""
 
 
 def compiled_marker(mode: str) -> Path:
@@ -278,7 +288,8 @@ def warm_up_in_child(mode: str) -> str:
     loaded = getattr(modes.get(mode).run_batch, "signatures", None)  # None: NUMBA_DISABLE_JIT
     how = "already in this process" if loaded else "loaded from numba's cache"
     if loaded == [] and not compiled_marker(mode).exists():
-        child = subprocess.run([sys.executable, "-c", _COMPILE_CHILD, mode], capture_output=True, text=True)
+        argv = [sys.executable, "-c", _COMPILE_CHILD, mode, str(os.getpid())]
+        child = subprocess.run(argv, capture_output=True, text=True)
         if child.returncode == 0:
             how = "compiled in a child process, loaded from numba's cache"
         else:
