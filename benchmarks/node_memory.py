@@ -108,9 +108,9 @@ def main() -> None:
     parser.add_argument("--faults", type=float, default=0.0, help="probability of a fault per sample (the soak)")
     parser.add_argument("--seed", type=int, default=0, help="of the faults")
     args = parser.parse_args()
-    if args.minutes <= 1.0 + SAMPLE_PERIOD / 60:
-        # the growth is measured from the RSS after the first minute: a shorter run has no such sample
-        parser.error(f"--minutes must be more than {1.0 + SAMPLE_PERIOD / 60:g} (growth from the first minute's RSS)")
+    shortest = 1.0 + SAMPLE_PERIOD / 60  # the growth is from the RSS after the first minute: a sample after it
+    if args.minutes <= shortest:
+        parser.error(f"--minutes must be more than {shortest:g} (growth from the first minute's RSS)")
     os.environ.update(ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", ROS_DOMAIN_ID=args.domain_id)
     os.environ["ROS_LOG_DIR"] = tempfile.mkdtemp(prefix="node_memory_ros_log_")
     os.environ.pop("ROS_LOCALHOST_ONLY", None)

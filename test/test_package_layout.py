@@ -182,6 +182,13 @@ def test_numba_is_imported_without_coverage_unless_a_measurement_runs():
     assert runs[1].stdout.splitlines() == ["True True", "Coverage"]
 
 
+def _python_with_numba_cache(code: str, cache: Path) -> subprocess.CompletedProcess:
+    """`python -c code` compiling for real (NUMBA_DISABLE_JIT unset) into the numba cache `cache`."""
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(cache)}
+    env.pop("NUMBA_DISABLE_JIT", None)
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env)
+
+
 @pytest.mark.slow
 def test_first_start_compiles_in_a_child_process_and_loads_its_cache(tmp_path):
     """Memory (core/api.py `warm_up_in_child`): numba's compiler keeps the memory it used, about 210 MB
@@ -194,10 +201,7 @@ def test_first_start_compiles_in_a_child_process_and_loads_its_cache(tmp_path):
         "stats = modes.get('scalar').run_batch.stats\n"
         "print(sum(stats.cache_hits.values()), sum(stats.cache_misses.values()))\n"
     )
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
-    env.pop("NUMBA_DISABLE_JIT", None)
-    runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env)]
-    runs.append(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env))
+    runs = [_python_with_numba_cache(code, tmp_path) for _ in range(2)]
     assert runs[0].stdout.splitlines() == ["compiled in a child process, loaded from numba's cache", "1 0"]
     assert runs[1].stdout.splitlines() == ["loaded from numba's cache", "1 0"]
 
@@ -216,10 +220,8 @@ def test_the_compiling_child_ends_with_the_node_that_started_it(tmp_path):
         "print([int(s[1]) for s in stats if int(s[1]) == os.getpid()] and 'compiling', flush=True)\n"
         "os._exit(0)\n"
     )
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
-    env.pop("NUMBA_DISABLE_JIT", None)
     before = {p.name for p in Path("/proc").glob("[0-9]*")}
-    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env)
+    run = _python_with_numba_cache(code, tmp_path)
     assert run.stdout.strip() == "compiling"  # the child was there, compiling, when the parent exited
     deadline = time.monotonic() + 10.0
     while time.monotonic() < deadline:
