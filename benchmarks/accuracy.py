@@ -2,8 +2,8 @@
 
 Run by hand (needs the shared datasets, and the peers: `pip install -r benchmarks/requirements.txt`):
     python benchmarks/accuracy.py [--datasets ../shared/datasets] [--only broad,dfjimu] [--no-peers] [--seed-filters]
-                                  [--param mode.name=value ...] [--rate HZ] [--peers VQF,...] [--no-smoothed]
-                                  [--json results.json]
+                                  [--param mode.name=value ...] [--rate HZ [--rate-accel sampled]] [--peers VQF,...]
+                                  [--no-smoothed] [--json results.json]
 Prints one table per dataset (BROAD: 6 trials; dfjimu: 9 trials x 2 IMUs; justa: 1 trial; px4: 3
 flight-controller logs, against the simulator's truth where the log has it, else PX4's own estimate,
 a reference, not truth) with the mean, median and max over its recordings of the RMS inclination
@@ -15,8 +15,9 @@ core/smoother.py). Defaults unless `--param` is given.
 `--rate HZ`: every recording above HZ is first resampled to HZ as a slower IMU would deliver it (each
 gyro and accelerometer sample the mean over the new interval ending at its stamp, the reference at the
 new stamps: benchmarks/resample.py), before any filter sees it; a dataset at or below HZ is left at its
-own rate, and said so. `--peers`: only these peers (comma-separated names as in the tables);
-`--no-smoothed`: without the smoothed rows.
+own rate, and said so. `--rate-accel sampled`: the accelerometer as the reading at the new stamp
+instead. `--peers`: only these peers (comma-separated names as in the tables); `--no-smoothed`:
+without the smoothed rows.
 Peers that are not installed are left out, and said so. Peers need a fixed sample period: on the
 non-uniform justa recording they get its mean period (Fusion and ahrs are given each sample's dt).
 """
@@ -33,7 +34,7 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
-from resample import native_rate, resampled
+from resample import ACCEL_SAMPLINGS, native_rate, resampled
 
 from uav_attitude_est import MODES, estimate
 from uav_attitude_est.core.modes import seed_filter_params
@@ -64,14 +65,17 @@ def load_datasets(root: Path, only: tuple[str, ...] = DATASETS) -> dict[str, lis
     return found
 
 
-def resample_datasets(datasets: dict[str, list[Recording]], rate: float) -> dict[str, list[Recording]]:
-    """Every recording above `rate` (Hz) resampled to it (resample.py); says which datasets stay as they are."""
+def resample_datasets(
+    datasets: dict[str, list[Recording]], rate: float, accel: str = "mean"
+) -> dict[str, list[Recording]]:
+    """Every recording above `rate` (Hz) resampled to it (resample.py, `accel` its accelerometer
+    sampling); says which datasets stay as they are."""
     for name, recs in datasets.items():
         rates = sorted({round(native_rate(rec), 1) for rec in recs})
         above = sum(native_rate(rec) > rate for rec in recs)
         state = f"resampled to {rate:g} Hz" if above == len(recs) else f"{above} of {len(recs)} resampled"
         print(f"{name}: {', '.join(f'{r:g}' for r in rates)} Hz: " + (state if above else "left at its own rate"))
-    return {name: [resampled(rec, rate) for rec in recs] for name, recs in datasets.items()}
+    return {name: [resampled(rec, rate, accel) for rec in recs] for name, recs in datasets.items()}
 
 
 def _px4_with_reference(rec: Recording) -> Recording:
@@ -234,13 +238,16 @@ def main() -> None:
     parser.add_argument("--no-peers", action="store_true")
     parser.add_argument("--seed-filters", action="store_true", help="also every mode with issue 8's choices off")
     parser.add_argument("--rate", type=float, help="resample every recording above this rate (Hz) to it first")
+    parser.add_argument(
+        "--rate-accel", choices=ACCEL_SAMPLINGS, default="mean", help="with --rate: the accelerometer's sampling"
+    )
     parser.add_argument("--peers", help="comma-separated: only these peers, e.g. 'VQF,offline VQF'")
     parser.add_argument("--no-smoothed", action="store_true", help="without the '<mode> smoothed' rows")
     parser.add_argument("--json", type=Path, help="write every recording's error here")
     args = parser.parse_args()
     datasets = load_datasets(args.datasets, tuple(args.only.split(",")))
     if args.rate:
-        datasets = resample_datasets(datasets, args.rate)
+        datasets = resample_datasets(datasets, args.rate, args.rate_accel)
     params = parse_params(args.param)
     filters = our_filters(params, seed_filter=args.seed_filters)
     peers = {} if args.no_peers else peer_filters()

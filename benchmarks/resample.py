@@ -8,6 +8,14 @@ signal (sample k held over (t_{k-1}, t_k]) over that interval, divided by its le
 signal whatever the two rates. The reference is taken at the new stamps (slerp between the two
 original samples around T_j, NaN if either is missing; a reference at its own stamps stays as it is,
 `Recording.reference_at_imu` slerps it), and so is the movement mask (in movement if both are).
+
+`accel="sampled"`: the accelerometer instead as the reading at the new stamp (linear between the two
+original samples around it), the gyro still the interval's mean: an IMU whose accelerometer is timed at
+its stamp. The development recordings' accelerometers look like that (benchmarks/rates.py
+`--accel-at-stamp` and BENCHMARKS.md "Session 7: generalisation": turning each reading back by half its
+interval, as an interval mean would need, is no better on BROAD at 286 Hz and worse on dfjimu at 50 Hz),
+while the mean over the interval is half an interval late for a turning body (for which the filters,
+taking a_k at t_k, do not correct). The two bound what a slower IMU can deliver.
 """
 
 from __future__ import annotations
@@ -47,9 +55,14 @@ def _reference_at(t: NDArray, q: NDArray, stamps: NDArray, after: NDArray) -> ND
     return out
 
 
-def resampled(rec: Recording, rate: float) -> Recording:
-    """`rec` as an IMU at `rate` Hz would deliver it (module docstring); a recording at or below that
-    rate is returned as it is."""
+ACCEL_SAMPLINGS = ("mean", "sampled")
+
+
+def resampled(rec: Recording, rate: float, accel: str = "mean") -> Recording:
+    """`rec` as an IMU at `rate` Hz would deliver it (module docstring; `accel` one of ACCEL_SAMPLINGS);
+    a recording at or below that rate is returned as it is."""
+    if accel not in ACCEL_SAMPLINGS:
+        raise ValueError(f"accel={accel!r}: one of {ACCEL_SAMPLINGS}")
     if native_rate(rec) <= rate:
         return rec
     t = rec.imu.t
@@ -58,9 +71,12 @@ def resampled(rec: Recording, rate: float) -> Recording:
     stamps = edges[1:]
     first_period = 1.0 / native_rate(rec)
     gyro = interval_means(t, rec.imu.gyro, first_period, edges)
-    accel = interval_means(t, rec.imu.accel, first_period, edges)
+    if accel == "mean":
+        accel_values = interval_means(t, rec.imu.accel, first_period, edges)
+    else:
+        accel_values = np.stack([np.interp(stamps, t, rec.imu.accel[:, axis]) for axis in range(3)], axis=1)
     after = np.clip(np.searchsorted(t, stamps, side="left"), 1, len(t) - 1)
     reference = None if rec.imu.reference is None else _reference_at(t, rec.imu.reference, stamps, after)
     movement = None if rec.movement is None else rec.movement[after - 1] & rec.movement[after]
-    imu = ImuSeries(stamps, gyro, accel, frame_id=rec.imu.frame_id, reference=reference)
+    imu = ImuSeries(stamps, gyro, accel_values, frame_id=rec.imu.frame_id, reference=reference)
     return replace(rec, imu=imu, movement=movement, rate_hz=float(rate))
