@@ -87,3 +87,14 @@ def test_a_recording_at_or_below_the_rate_is_left_as_it_is():
     rec = _recording(50.0)
     assert resampled(rec, 50.0) is rec
     assert resampled(rec, 100.0) is rec
+
+
+def test_a_sampled_accelerometer_is_the_reading_at_the_new_stamp():
+    # accel="sampled": the accelerometer linear between the two original samples around each new stamp
+    # (the gyro still the interval mean); at an integer ratio the new stamps are old ones: exact there
+    fast = _recording(300.0)
+    slow = resampled(fast, 100.0, accel="sampled")
+    np.testing.assert_allclose(slow.imu.accel, fast.imu.accel[3::3], atol=1e-12)
+    np.testing.assert_allclose(slow.imu.gyro, resampled(fast, 100.0).imu.gyro, atol=0)
+    with pytest.raises(ValueError, match="accel="):
+        resampled(fast, 100.0, accel="instant")
