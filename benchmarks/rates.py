@@ -2,7 +2,7 @@
 
 Run by hand (needs ../shared/datasets and vqf; about 10 minutes on 2 shared cores):
     python benchmarks/rates.py [--datasets ../shared/datasets] [--rates native,100,50] [--param mode.name=value ...]
-                               [--rate-accel mean|sampled] [--accel-at-stamp] [--json results.json]
+                               [--rate-accel mean|sampled] [--accel-turn 0.5,...] [--json results.json]
 For each rate, every recording above it is resampled to it as a slower IMU would deliver it
 (benchmarks/resample.py: each gyro and accelerometer sample the mean over the new interval ending at
 its stamp, the reference at the new stamps), a dataset at or below it is left at its own rate (said
@@ -13,14 +13,15 @@ run. Prints one table: the mean
 RMS inclination error (deg, as benchmarks/accuracy.py) per dataset and rate, and its ratio to VQF's
 at the same rate; then the command that produced it.
 
-`--accel-at-stamp`: also every mode as "<mode> a@stamp", given each accelerometer sample turned with
-the body over the second half of its interval, `a_k' = exp(-S(w_k) dt_k / 2) a_k` (w_k the interval's
-mean rate, the gyro's convention). The package takes a_k as the specific force at t_k, but a reading
-that is the mean over (t_{k-1}, t_k] is, for a turning body, the vector of the interval's middle
-(to second order): half an interval late, a per-sample lag (10 ms at 50 Hz; at 200 deg/s a 1 deg
-turn of the measured gravity). This row is what the filters would give if they took that into account
-(the turn done here, outside them, with the raw rate instead of the bias-corrected one: under 0.01 deg
-for a bias of 1 deg/s at 50 Hz); VQF keeps the readings as delivered.
+`--accel-turn F[,F...]`: also every mode and VQF as "<filter> turn F", given each accelerometer reading
+turned with the body over F of its interval, `a_k' = exp(-S(w_k) F dt_k) a_k` (w_k the interval's mean
+rate, the gyro's convention). The filters take a_k as the specific force at t_k; a reading that is the
+mean over (t_{k-1}, t_k] is, for a turning body, the vector of the interval's middle (to second order):
+half an interval late (10 ms at 50 Hz; at 200 deg/s a 1 deg turn of the measured gravity), which F = 0.5
+undoes. So these rows are what a filter would give if it took the accelerometer F of an interval before
+its stamp (the turn done here, outside it, with the raw rate instead of a bias-corrected one: under 0.01
+deg for a bias of 1 deg/s at 50 Hz); on the recordings as they are (`--rates native`) the F that fits
+best says when each dataset's accelerometer samples.
 """
 
 from __future__ import annotations
@@ -46,10 +47,10 @@ from scipy.spatial.transform import Rotation
 from uav_attitude_est.data.importers import Recording
 
 
-def accel_at_stamps(rec: Recording) -> Recording:
-    """Each accelerometer sample turned with the body over the second half of its interval (docstring)."""
+def accel_turned(rec: Recording, fraction: float) -> Recording:
+    """Each accelerometer reading turned with the body over `fraction` of its interval (module docstring)."""
     dt = np.concatenate([[1.0 / native_rate(rec)], np.diff(rec.imu.t)])
-    turned = Rotation.from_rotvec(-0.5 * rec.imu.gyro * dt[:, None]).apply(rec.imu.accel)
+    turned = Rotation.from_rotvec(-fraction * rec.imu.gyro * dt[:, None]).apply(rec.imu.accel)
     return replace(rec, imu=replace(rec.imu, accel=turned))
 
 
@@ -59,15 +60,17 @@ def main() -> None:
     parser.add_argument("--rates", default="native,100,50", help="comma-separated Hz, or 'native'")
     parser.add_argument("--param", action="append", default=[], help="mode.name=value, e.g. batista.accel_noise=0.1")
     parser.add_argument("--rate-accel", choices=ACCEL_SAMPLINGS, default="mean", help="the resampled accelerometer")
-    parser.add_argument("--accel-at-stamp", action="store_true", help="also every mode given a_k turned by w_k dt/2")
+    parser.add_argument(
+        "--accel-turn", default="", help="comma-separated F: also every filter given a_k turned by w_k F dt"
+    )
     parser.add_argument("--json", type=Path, help="write every recording's error here")
     args = parser.parse_args()
     native = load_datasets(args.datasets)
     filters = our_filters(parse_params(args.param))
-    if args.accel_at_stamp:
-        for name, run in list(filters.items()):
-            filters[f"{name} a@stamp"] = lambda rec, run=run: run(accel_at_stamps(rec))
     filters["VQF"] = peer_filters()["VQF"]
+    for fraction in [float(f) for f in args.accel_turn.split(",") if f]:
+        for name, run in [(n, r) for n, r in filters.items() if " turn " not in n]:
+            filters[f"{name} turn {fraction:g}"] = lambda rec, run=run, f=fraction: run(accel_turned(rec, f))
     errors = {}
     for rate in args.rates.split(","):
         print(f"\n{rate}:")
@@ -75,13 +78,13 @@ def main() -> None:
         errors[rate] = run_all(filters, data)[0]
     names = list(native)
     print("\nmean RMS inclination error (deg) and its ratio to VQF's at the same rate")
-    print(f"{'filter':18s}{'rate':>8s}" + "".join(f"{d:>18s}" for d in names))
+    print(f"{'filter':20s}{'rate':>8s}" + "".join(f"{d:>18s}" for d in names))
     for name in filters:
         for rate, by_dataset in errors.items():
             means = {d: np.mean(list(by_dataset[d][name].values())) for d in names}
             vqf = {d: np.mean(list(by_dataset[d]["VQF"].values())) for d in names}
             cells = "".join(f"{means[d]:10.4f} ({means[d] / vqf[d]:.3f})" for d in names)
-            print(f"{name:18s}{rate:>8s}{cells}")
+            print(f"{name:20s}{rate:>8s}{cells}")
     finish({"per_recording": errors}, args.json)
 
 
