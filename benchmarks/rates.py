@@ -1,7 +1,8 @@
 """Do the defaults hold at other sample rates? Every mode and VQF on every dataset, at its own rate and resampled lower.
 
-Run by hand (needs ../shared/datasets and vqf; about 10 minutes on 2 shared cores):
-    python benchmarks/rates.py [--datasets ../shared/datasets] [--rates native,100,50] [--param mode.name=value ...]
+Run by hand (needs the development recordings, a folder with broad/ dfjimu/ justa/ px4/, and vqf; a minute
+or two on 2 shared cores):
+    python benchmarks/rates.py [--datasets DATASETS] [--rates native,100,50] [--param mode.name=value ...]
                                [--rate-accel mean|sampled] [--accel-turn 0.5,...] [--json results.json]
 For each rate, every recording above it is resampled to it as a slower IMU would deliver it
 (benchmarks/resample.py: each gyro and accelerometer sample the mean over the new interval ending at
