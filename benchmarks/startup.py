@@ -37,7 +37,8 @@ executor runs `_on_compiled`), published (the first estimate handed to rclpy). F
 of wall seconds from the spawn at each stage and one of the node process's CPU seconds there (both
 threads), then the separate `cpu` start's CPU per stage, one after the other in one thread, with
 numba's typing and target contexts (built at its first call of a compiled function, even one loaded
-from its cache) apart from the cache load itself. The probe's DDS discovery is in `estimate` but not
+from its cache; a tree with `jit.load_cached` skips them on a cache hit) apart from the cache load
+itself. The probe's DDS discovery is in `estimate` but not
 in the node's stages: `published` cannot come before `matched` (the node has no sample before), so a
 start with `matched` after `compiled` is discovery-bound, and its node figure is `woken`.
 
@@ -264,7 +265,8 @@ def measure(source: Path, mode: str, cache: str, traced: bool = False) -> dict[s
 # imports in the node's order, rclpy.init, the node's construction; then (a node that has `_compile`)
 # its compile thread's work run here, which numba spends building its typing and target contexts (at
 # the first call of any compiled function; `refresh`) and then loading or compiling the step, apart
-# here: numba's refresh is idempotent, the step's own call makes it again at no cost.
+# here: numba's refresh is idempotent, the step's own call makes it again at no cost. A tree with
+# `jit.load_cached` loads a cached step without the contexts: its "numba contexts" stage is empty.
 CPU_TO_NODE = """
 import sys, time
 def stage(name):
@@ -276,8 +278,10 @@ compile_thread = kf_estimator.KfEstimator._compile
 kf_estimator.KfEstimator._compile = lambda self, mode: None
 node = kf_estimator.KfEstimator()
 stage("node")
-from numba.core.registry import cpu_target
-cpu_target.target_context.refresh()
+from uav_attitude_est.core import jit
+if not hasattr(jit, "load_cached"):  # a tree before it: the step's first call builds numba's contexts
+    from numba.core.registry import cpu_target
+    cpu_target.target_context.refresh()
 stage("numba contexts")
 compile_thread(node, node.config.mode)
 stage("cache load")

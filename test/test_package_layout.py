@@ -206,6 +206,41 @@ def test_first_start_compiles_in_a_child_process_and_loads_its_cache(tmp_path):
     assert runs[1].stdout.splitlines() == ["loaded from numba's cache", "1 0"]
 
 
+# one run of the scalar step, sample by sample as the node feeds it, and what numba has loaded by then
+_STEP_RUN = """
+import hashlib, sys
+import numpy as np
+from uav_attitude_est.core import api, modes
+f = api.make_filter("scalar")
+rng = np.random.default_rng(9)
+rows = []
+for i in range(300):
+    f.update(0.005 * i, rng.normal(0.0, 0.2, 3), rng.normal((0.0, 0.0, 9.8), 0.8))
+    rows.append((f.roll, f.pitch, *f.gyro_bias, *f.quaternion, *f.tilt_covariance.ravel()))
+contexts = "numba.np.arraymath" in sys.modules  # imported when numba builds its compiler contexts
+print(contexts, sum(modes.get("scalar").run_batch.stats.cache_hits.values()))
+print(hashlib.sha256(np.array(rows).tobytes()).hexdigest())
+"""
+
+
+@pytest.mark.slow
+def test_a_warm_start_loads_the_step_without_numbas_compiler_contexts_and_gives_the_same_bits(tmp_path):
+    """Start-up (core/jit.py `load_cached`): numba's first call of a cached function built its typing
+    and target contexts, a quarter of a warm node start's CPU. `api.warm_up` now loads the cached
+    step without them (numba.np.arraymath, which building them imports, stays unimported), a cache
+    hit as numba counts it, and the step then gives the very bits it gives through numba's own first
+    call. A later compilation in that process builds the contexts as usual and works."""
+    _python_with_numba_cache("from uav_attitude_est.core import api\napi.warm_up_in_child('scalar')", tmp_path)
+    numba_call = _python_with_numba_cache(_STEP_RUN, tmp_path).stdout.splitlines()
+    head = "from uav_attitude_est.core import api\napi.warm_up('scalar')\n"
+    tail = "import numba\nprint(numba.njit(lambda x: 2 * x)(21), 'numba.np.arraymath' in sys.modules)\n"
+    loaded = _python_with_numba_cache(head + _STEP_RUN + tail, tmp_path).stdout.splitlines()
+    assert numba_call[0] == "True 1"  # numba's own path: contexts built, then the cache hit
+    assert loaded[0] == "False 1"
+    assert loaded[1] == numba_call[1]
+    assert loaded[2] == "42 True"
+
+
 @pytest.mark.slow
 def test_the_compiling_child_ends_with_the_node_that_started_it(tmp_path):
     """A node stopped during its first start's compile (Ctrl-C) must not leave its compiler running: the

@@ -251,6 +251,9 @@ def warm_up(mode: str) -> None:
     """Compile the mode's per-sample step now (or load it from numba's cache), not on the first
     real sample: a node calls this before it subscribes. Seconds the first time on a machine."""
     f = AttitudeFilter(mode)
+    # from the cache without numba's compiler contexts where it is there (jit.load_cached); else
+    # the first update compiles (or loads) as every first call does
+    jit.load_cached(f.spec.run_batch, f._state, f._scratch, f._packed, *f._sample, *f._rows)
     f.update(0.0, (0.0, 0.0, 0.0), (0.0, 0.0, STANDARD_GRAVITY))
     f.update(0.01, (0.0, 0.0, 0.0), (0.0, 0.0, STANDARD_GRAVITY))
 

@@ -46,7 +46,9 @@ if _COVERAGE_HIDDEN:
     sys.modules["coverage"] = None  # an import of it raises ImportError, as when it is not installed
 try:
     import numba
-    from numba.core.caching import CacheImpl, UserProvidedCacheLocator
+    from numba.core.caching import CacheImpl, FunctionCache, UserProvidedCacheLocator
+    from numba.core.compiler_lock import global_compiler_lock
+    from numba.core.runtime import rtsys
 finally:
     if _COVERAGE_HIDDEN:
         del sys.modules["coverage"]
@@ -132,3 +134,42 @@ njit = numba.njit(cache=True, nogil=True, error_model="numpy", fastmath={"contra
 # reference count updates around a call with an array argument (a row view of the inputs or outputs)
 # cancel out; as a separate call each costs two atomic updates per sample (issue 9, BENCHMARKS.md).
 inline = numba.njit(cache=True, nogil=True, error_model="numpy", fastmath={"contract"}, inline="always")
+
+
+def load_cached(dispatcher, *args) -> bool:
+    """Load `dispatcher`'s machine code for these arguments' types from numba's cache, without
+    building numba's compiler contexts; False (nothing done) if the cache does not hold it.
+
+    A compiled function's first call, even one numba then finds in its cache, first builds numba's
+    typing and target contexts (`BaseContext.refresh`: it imports and registers every
+    implementation numba has, numba.np.arraymath, numba.typed, ...) and reads the entry points
+    of every installed distribution (numba's extensions): about 0.3 s of CPU of a node's warm
+    start on a slow machine, a quarter of it (issue 9, BENCHMARKS.md "Session 7: warm start").
+    Loading a cached function needs neither: only numba's runtime (NRT, which the cached code
+    calls) and the code generator. This does what numba's `Dispatcher.compile` does on a cache
+    hit, under numba's compiler lock, with the runtime initialized instead of the contexts
+    refreshed: the same cached object code, the same overload (a later call with these types
+    runs it directly; the cache hit is counted as numba counts it). A later compilation in the
+    process (another signature, a cache miss) builds the contexts as usual: numba's compiler
+    refreshes them itself. Without a cache (NUMBA_DISABLE_JIT, a function not cached) it does
+    nothing and says False; so does a numba whose internals moved (then the call compiles or
+    loads the usual way).
+    """
+    cache = getattr(dispatcher, "_cache", None)
+    if not isinstance(cache, FunctionCache):
+        return False
+    try:
+        argtypes = tuple(dispatcher.typeof_pyval(a) for a in args)
+        with global_compiler_lock:
+            if argtypes in dispatcher.overloads:
+                return True
+            rtsys.initialize(dispatcher.targetctx)
+            result = cache._load_overload(argtypes, dispatcher.targetctx)
+            if result is None:
+                return False
+            dispatcher._cache_hits[argtypes] += 1
+            dispatcher.targetctx.insert_user_function(result.entry_point, result.fndesc, [result.library])
+            dispatcher.add_overload(result)
+    except AttributeError:  # another numba's internals
+        return False
+    return True
