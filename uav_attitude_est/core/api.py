@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from uav_attitude_est.core import jit, modes, smoother
+from uav_attitude_est.core import jit, modes
 from uav_attitude_est.core.frames import vectors_in_frame
 from uav_attitude_est.core.params import STANDARD_GRAVITY, CommonParams
 from uav_attitude_est.core.status import BY_CODE, SampleStatus
@@ -344,6 +344,8 @@ def estimate(
                 "from the samples after them (the backward filter); give a known gyro bias as the gyro_bias "
                 "parameter, which starts the bias estimate of both of its filters"
             )
+        from uav_attitude_est.core import smoother  # offline only: its 17 compiled functions are not the node's
+
         status, out = smoother.smooth(t, gyro, accel, mode, f.params)
         roll_pitch = out["roll_pitch"]
         return Estimate(

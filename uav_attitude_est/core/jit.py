@@ -27,6 +27,7 @@ a bag; issue 9). Inlined, the step is one function compiled once, and both give 
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import importlib.machinery
 import importlib.util
@@ -75,16 +76,36 @@ def cache_root() -> Path:
 CACHE_DIR = cache_root() / source_hash()
 
 
+@functools.cache
+def _in_core(py_file: str) -> bool:
+    return Path(py_file).resolve().is_relative_to(CORE_DIR)
+
+
 class _SourceHashLocator(UserProvidedCacheLocator):
-    """Caches the core's functions under CACHE_DIR; declines every other file (numba's usual locators)."""
+    """Caches the core's functions under CACHE_DIR; declines every other file (numba's usual locators).
+
+    numba makes a locator for every compiled function at its definition (65 in the modules a node
+    imports, in 6 files and 2 folders): the core's path is resolved once per file, and the cache
+    folder checked writable (numba's check writes a temporary file in it) once per folder and
+    process, not per function: 0.3 ms a function on a slow machine (issue 9, BENCHMARKS.md
+    "Session 7: warm start")."""
+
+    _writable: set[str] = set()  # cache folders checked in this process
 
     def __init__(self, py_func, py_file) -> None:
         super().__init__(py_func, py_file)
         self._cache_path = str(CACHE_DIR / self.get_suitable_cache_subpath(py_file))
 
+    def ensure_cache_path(self) -> None:
+        if self._cache_path in self._writable:
+            os.makedirs(self._cache_path, exist_ok=True)  # still there (a save after the folder was deleted)
+            return
+        super().ensure_cache_path()
+        self._writable.add(self._cache_path)
+
     @classmethod
     def from_function(cls, py_func, py_file):
-        if not Path(py_file).resolve().is_relative_to(CORE_DIR):
+        if not _in_core(py_file):
             return None
         return super(UserProvidedCacheLocator, cls).from_function(py_func, py_file)
 
