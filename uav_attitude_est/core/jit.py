@@ -173,8 +173,8 @@ def load_cached(dispatcher, *args) -> bool:
     runs it directly; the cache hit is counted as numba counts it). A later compilation in the
     process (another signature, a cache miss) builds the contexts as usual: numba's compiler
     refreshes them itself. Without a cache (NUMBA_DISABLE_JIT, a function not cached) it does
-    nothing and says False; so does a numba whose internals moved (then the call compiles or
-    loads the usual way).
+    nothing and says False; so does a numba whose internals moved (renamed or re-signed: then the
+    call compiles or loads the usual way).
     """
     cache = getattr(dispatcher, "_cache", None)
     if not isinstance(cache, FunctionCache):
@@ -191,6 +191,6 @@ def load_cached(dispatcher, *args) -> bool:
             dispatcher._cache_hits[argtypes] += 1
             dispatcher.targetctx.insert_user_function(result.entry_point, result.fndesc, [result.library])
             dispatcher.add_overload(result)
-    except AttributeError:  # another numba's internals
+    except (AttributeError, TypeError, KeyError):  # another numba's internals (numba is not pinned)
         return False
     return True
