@@ -9,17 +9,20 @@ kf_estimator starts in its own process with its warm-up (`api.warm_up`) held `--
 first-start compile would; a feeder process (`node_peers.py feeder-on-request`, reliable, deep
 queue) publishes Imu at `--rate` Hz from the moment it matches, for hold + `--after` s. The samples
 that arrive meanwhile are queued by the node and processed when it is ready, then the live ones.
-This process is the reader: a plain rclpy subscription (reliable, keep last `--reader-depth`, raw
-bytes, one message per `spin_once`) to attitude_est, or to all four output topics with
-`--all-topics`, as a recorder has; it keeps up with the live rate by a wide margin.
+This process is the reader: an rclpy subscription (reliable, keep last `--reader-depth`, raw bytes)
+to attitude_est, or to all four output topics with `--all-topics`, as a recorder has; `--reader
+plain` takes one message per `spin_once` (about 2000 messages/s alone on a loaded 2-core machine,
+`--direct`), `--reader batched` every message waiting at each wake-up, as kf_estimator takes its
+input. `--source DIR` runs the node from another source tree (its numba cache of its own).
 
 Printed: samples sent; estimates received per topic; lost (sent minus received on attitude_est) and
 out of order (a stamp not after the previous one); the node's own account from its log ("filter
 ready ... processing the N sample(s) queued") and from its last /diagnostics status (start-up
-counters, estimates it knows were not delivered); received per second after the start.
+counters and backlog); received per second after the start.
 
-`--output-depth` sets the node's OUTPUT_QOS_DEPTH (its publishers' keep-last depth) to study the
-mechanism. `--direct N` measures the reader alone: a writer process publishes N pre-serialized
+`--output-depth` sets the node's OUTPUT_QOS_DEPTH (its publishers' keep-last depth) and
+`--drain-factor` its DRAIN_FACTOR (the backlog's pace), to study the mechanism. `--direct N`
+measures the reader alone: a writer process publishes N pre-serialized
 QuaternionStamped on attitude_est at once with keep-last depth `--output-depth` (1000 when not
 given), as the node drained its queue; the reader counts what arrives.
 
@@ -54,6 +57,8 @@ real_warm_up = api.warm_up
 api.warm_up = lambda mode: (time.sleep({hold}), real_warm_up(mode))
 if {depth} > 0:
     kf_estimator.OUTPUT_QOS_DEPTH = {depth}
+if {factor} > 0:
+    kf_estimator.DRAIN_FACTOR = {factor}
 sys.exit(kf_estimator.main(sys.argv))
 """
 
@@ -88,9 +93,10 @@ except KeyboardInterrupt:
 class Proc:
     """A subprocess whose output lines are collected."""
 
-    def __init__(self, argv: list[str], stdin: bool = False) -> None:
+    def __init__(self, argv: list[str], stdin: bool = False, env: dict[str, str] | None = None) -> None:
         self.popen = subprocess.Popen(
             argv,
+            env=env,
             stdin=subprocess.PIPE if stdin else subprocess.DEVNULL,
             stdout=subprocess.PIPE,
             stderr=subprocess.STDOUT,
@@ -116,8 +122,10 @@ class Proc:
                 self.popen.wait()
 
 
-def reader(topics: tuple[str, ...], depth: int):
-    """A node taking `topics` (raw, reliable, keep last `depth`) and /diagnostics; its records."""
+def reader(topics: tuple[str, ...], depth: int, batched: bool = False):
+    """A node taking `topics` (raw, reliable, keep last `depth`) and /diagnostics; its records.
+    `batched`: each wake-up takes every message already there (as kf_estimator takes its input),
+    not one per `spin_once`."""
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
@@ -139,8 +147,12 @@ def reader(topics: tuple[str, ...], depth: int):
             return lambda data: (received.append(data[4:12]), arrivals.append(time.perf_counter()))
         return lambda data: received.append(data[4:12])
 
+    subscriptions = {}
     for topic in topics:
-        node.create_subscription(types.get(topic, Vector3Stamped), topic, on(topic), qos, raw=True)
+        msg_type, callback = types.get(topic, Vector3Stamped), on(topic)
+        if batched:  # the subscription is looked up when called: it exists by then
+            callback = batch_taker(subscriptions, topic, msg_type, callback)
+        subscriptions[topic] = node.create_subscription(msg_type, topic, callback, qos, raw=True)
 
     def on_diagnostics(msg) -> None:
         for status in msg.status:
@@ -152,6 +164,18 @@ def reader(topics: tuple[str, ...], depth: int):
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     return node, executor, stamps, arrivals, diagnostics
+
+
+def batch_taker(subscriptions: dict, topic: str, msg_type: type, callback):
+    """A raw callback that, after its message, takes those already waiting on `subscriptions[topic]`."""
+
+    def take(data: bytes) -> None:
+        callback(data)
+        with subscriptions[topic].handle as handle:
+            while (taken := handle.take_message(msg_type, True)) is not None:
+                callback(taken[0])
+
+    return take
 
 
 def out_of_order(stamps: list[bytes]) -> int:
@@ -181,7 +205,7 @@ def per_second(arrivals: list[float], start: float) -> str:
 
 def run_direct(args: argparse.Namespace) -> None:
     depth = args.output_depth or 1000
-    node, executor, stamps, arrivals, _ = reader(("/attitude_est",), args.reader_depth)
+    node, executor, stamps, arrivals, _ = reader(("/attitude_est",), args.reader_depth, args.reader == "batched")
     writer = Proc([sys.executable, "-c", DIRECT_WRITER, str(args.direct), str(depth)])
     spin_until_quiet(executor, arrivals, lambda: writer.has("published"), 60.0)
     writer.stop()
@@ -200,10 +224,11 @@ def run_direct(args: argparse.Namespace) -> None:
 
 def run_node(args: argparse.Namespace) -> None:
     topics = TOPICS if args.all_topics else TOPICS[:1]
-    node, executor, stamps, arrivals, diagnostics = reader(topics, args.reader_depth)
+    node, executor, stamps, arrivals, diagnostics = reader(topics, args.reader_depth, args.reader == "batched")
     start = time.perf_counter()
-    snippet = NODE.format(hold=args.hold, depth=args.output_depth or 0)
-    kf = Proc([sys.executable, "-c", snippet, "--ros-args", "-p", "reliability:=reliable", "-p", "qos_depth:=50000"])
+    snippet = NODE.format(hold=args.hold, depth=args.output_depth or 0, factor=args.drain_factor or 0)
+    argv = [sys.executable, "-c", snippet, "--ros-args", "-p", "reliability:=reliable", "-p", "qos_depth:=50000"]
+    kf = Proc(argv, env=dict(os.environ, PYTHONPATH=str(args.source)) if args.source else None)
     feeder = Proc([sys.executable, str(HERE / "node_peers.py"), "feeder-on-request", "/imu/data_raw"], stdin=True)
     deadline = time.monotonic() + 60.0
     while not feeder.has("feeder ready"):
@@ -211,7 +236,7 @@ def run_node(args: argparse.Namespace) -> None:
         if time.monotonic() > deadline or feeder.popen.poll() is not None:
             sys.exit("the feeder did not start:\n" + "\n".join(feeder.lines + kf.lines))
     fed_at = time.perf_counter() - start
-    count = round(args.rate * (args.hold + args.after - fed_at))
+    count = round(args.rate * (args.hold + args.after))  # the hold began before: `after` s live at least
     feeder.popen.stdin.write(f"{args.rate} {count}\n")
     feeder.popen.stdin.flush()
     spin_until_quiet(executor, arrivals, lambda: feeder.has("sent"), args.hold + args.after + 120.0)
@@ -220,10 +245,11 @@ def run_node(args: argparse.Namespace) -> None:
     feeder.stop()
     kf.stop()
     got = stamps["/attitude_est"]
-    ready = [line for line in kf.lines if "filter ready" in line or "lost" in line or "not delivered" in line]
+    ready = [line for line in kf.lines if "filter ready" in line or "backlog" in line]
     print(
         f"held {args.hold:g} s, {args.rate:g} Hz from {fed_at:.1f} s after the node's start, "
-        f"output depth {args.output_depth or 'default'}, reader depth {args.reader_depth}"
+        f"output depth {args.output_depth or 'default'}, drain factor {args.drain_factor or 'default'}, "
+        f"reader {args.reader}, depth {args.reader_depth}" + (f", node from {args.source}" if args.source else "")
     )
     print(f"sent {count}; estimates received " + ", ".join(f"{t} {len(stamps[t])}" for t in topics))
     print(f"lost {count - len(got)}, out of order {out_of_order(got)}")
@@ -234,6 +260,8 @@ def run_node(args: argparse.Namespace) -> None:
         + ", ".join(f"{k} {v}" for k, v in last_diagnostics.items() if any(w in k for w in wanted))
     )
     print("attitude_est received per second from the start: " + per_second(arrivals, start))
+    if count != len(got):
+        print("the node's last lines:\n" + "\n".join(kf.lines[-12:]))
     node.destroy_node()
 
 
@@ -246,6 +274,11 @@ def main() -> None:
     parser.add_argument("--reader-depth", type=int, default=1000, help="the reader's keep-last depth (default 1000)")
     parser.add_argument("--all-topics", action="store_true", help="read the four output topics, as a recorder")
     parser.add_argument("--output-depth", type=int, help="the node's OUTPUT_QOS_DEPTH (default: the node's)")
+    parser.add_argument("--drain-factor", type=float, help="the node's DRAIN_FACTOR (default: the node's)")
+    parser.add_argument(
+        "--reader", choices=("plain", "batched"), default="plain", help="one message per spin_once, or all waiting"
+    )
+    parser.add_argument("--source", type=Path, help="the source tree to run the node from (default: this one)")
     parser.add_argument("--direct", type=int, metavar="N", help="the reader alone: N messages published at once")
     args = parser.parse_args()
     os.environ.update(

@@ -288,3 +288,19 @@ def test_the_gyro_bias_std_of_an_axis_not_estimated_says_it_is_the_parameter(mod
         KfEstimatorDiagnostics("kf_estimator", "/imu/data_raw").status("imu", monitor.take(now=1.0), figures).values
     )
     assert values["gyro bias std (deg/s)"] == shown
+
+
+@pytest.mark.core
+def test_kf_estimator_publishing_its_start_up_backlog_warns_until_it_is_done():
+    diagnostics = KfEstimatorDiagnostics("kf_estimator", "/imu/data_raw")
+    monitor = InputMonitor(now=0.0)
+    _feed(monitor, np.arange(100) * 0.01, 1000.0 + np.arange(100) * 0.01)
+    draining = dataclasses.replace(_running_filter(), queued=400, backlog=1500, backlog_rate=200.0)
+    status = diagnostics.status("imu_link", monitor.take(now=1.0), draining)
+    assert status.level == WARN and status.message == "publishing the start-up backlog (400 samples left, 200 Hz)"
+    assert (
+        status.values["start-up backlog (samples)"] == "1500" and status.values["samples queued at start-up"] == "400"
+    )
+    _feed(monitor, 1.0 + np.arange(100) * 0.01, 1001.0 + np.arange(100) * 0.01)
+    done = dataclasses.replace(draining, queued=0, backlog_rate=0.0)
+    assert diagnostics.status("imu_link", monitor.take(now=2.0), done).level == OK

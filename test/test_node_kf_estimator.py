@@ -11,6 +11,8 @@ import numpy as np
 import pytest
 from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
 from rclpy.parameter import Parameter
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import serialize_message
 from ros_harness import REFERENCE_TOPIC, Harness, imu_messages, write_test_bag
 from sensor_msgs.msg import Imu
 
@@ -165,6 +167,44 @@ def test_start_up_answers_at_once_and_queues_samples_until_the_filter_is_ready(h
     imu = read_imu(bag)
     batch = estimate(imu.t[50:200], imu.gyro[50:200], imu.accel[50:200], mode="batista", accel_noise=0.5)
     np.testing.assert_array_equal(_quaternions(harness.received["/attitude_est"]), batch.quaternion)
+
+
+def test_a_reader_that_keeps_up_gets_every_estimate_of_the_start_up_backlog(bag, monkeypatch, request):
+    """Input at 100 Hz, 3 s of it queued while the warm-up is held, then the rest live: a reliable
+    reader with a keep-last history of 50 (0.5 s of input) that takes each message as it comes (raw,
+    in the node's executor) gets the estimate of every sample, in order. Published at once, the
+    queued estimates overran its history (the node drained its queue in one callback): only the
+    last 50 of the backlog arrived. 100 Hz: this executor takes about 500 messages/s on a loaded
+    2-core machine (measured), comfortably above the backlog's pace (DRAIN_FACTOR x 100 Hz)."""
+    import uav_attitude_est.core.api as api
+
+    release = threading.Event()
+    real_warm_up = api.warm_up
+    monkeypatch.setattr(api, "warm_up", lambda mode: (release.wait(30.0), real_warm_up(mode)))
+    harness = Harness()  # no listeners of message objects: only this reader
+    request.addfinalizer(harness.close)
+    node = harness.add(KfEstimator(context=harness.context, parameter_overrides=RELIABLE_INPUT))
+    stamps = []  # the serialized stamp (sec, nanosec) of each estimate received
+    shallow = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50, reliability=ReliabilityPolicy.RELIABLE)
+    harness.probe.create_subscription(
+        QuaternionStamped, "/attitude_est", lambda d: stamps.append(d[4:12]), shallow, raw=True
+    )
+    assert harness.spin_until(lambda: harness.imu_publisher.get_subscription_count() >= 1, 10.0)
+    assert harness.spin_until(lambda: node._outputs[0].get_subscription_count() >= 1, 10.0)
+    messages = imu_messages(bag)[:600]
+    rate, held = 100.0, 300
+    start = time.perf_counter()
+    for k, msg in enumerate(messages):
+        if k == held:
+            release.set()
+        while time.perf_counter() < start + k / rate:
+            harness.executor.spin_once(timeout_sec=0.0)
+        harness.imu_publisher.publish(msg)
+    harness.spin_until(lambda: len(stamps) >= len(messages) and not node._queueing, 20.0)
+    assert node.backlog >= held and node.dropped_at_start == 0
+    assert len(stamps) == len(messages), f"{len(stamps)} of {len(messages)} estimates; backlog {node.backlog}"
+    # every one, in order (CDR of a stamp: 4 bytes of encapsulation, then sec and nanosec)
+    assert stamps == [serialize_message(m.header.stamp)[4:12] for m in messages]
 
 
 def test_a_node_destroyed_while_compiling_stops_cleanly(harness, monkeypatch):

@@ -156,6 +156,8 @@ class FilterFigures:
     gyro_bias_std: Sequence[float] | None  # rad/s, read on `bias_axes` only
     bias_axes: str  # the axes the mode estimates (ModeSpec.bias_axes); the others are the parameter
     covariance_trace: float | None  # trace of P, mixed units (None: no sample taken yet)
+    backlog: int = 0  # samples queued when the filter became ready
+    backlog_rate: float = 0.0  # Hz the backlog is being published at (0: not publishing one)
 
 
 FIXED = "fixed (parameter)"  # a gyro bias std on an axis the mode does not estimate
@@ -183,6 +185,9 @@ class KfEstimatorDiagnostics:
         problems = _input_problems(inputs, self.topic)
         if not kf.ready:
             problems.append((WARN, f"filter compiling ({kf.queued} samples queued)"))
+        elif kf.backlog_rate > 0.0:
+            rate = f"{kf.backlog_rate:.0f} Hz" if math.isfinite(kf.backlog_rate) else "at once"
+            problems.append((WARN, f"publishing the start-up backlog ({kf.queued} samples left, {rate})"))
         for what, now, before in (("refused", kf.refused, self._refused), ("flagged", kf.flagged, self._flagged)):
             new = {c: n - before.get(c, 0) for c, n in now.items() if n > before.get(c, 0)}
             if new:
@@ -202,6 +207,7 @@ class KfEstimatorDiagnostics:
             "filter restarts": str(kf.restarts),
             "samples queued at start-up": str(kf.queued),
             "samples dropped at start-up": str(kf.dropped_at_start),
+            "start-up backlog (samples)": str(kf.backlog),
             "gyro bias (deg/s)": _triple(kf.gyro_bias, 180.0 / math.pi),
             "gyro bias std (deg/s)": _triple(kf.gyro_bias_std, 180.0 / math.pi, kf.bias_axes),
             "covariance trace": "-" if kf.covariance_trace is None else f"{kf.covariance_trace:.4g}",

@@ -10,13 +10,19 @@ loaded from numba's cache in a background thread (on the first start after an in
 process compiles it first, so that this process does not keep the compiler's memory:
 `api.warm_up_in_child`). Samples arriving meanwhile are
 queued (up to STARTUP_QUEUE, the oldest dropped and counted beyond) and processed, in order, when
-the filter is ready ("filter ready" is logged).
+the filter is ready ("filter ready" is logged): paced, at DRAIN_FACTOR times the rate they arrived
+at, from a timer, the samples arriving meanwhile queued behind them ("start-up backlog done" is
+logged when the queue is empty; /diagnostics shows the backlog and its rate). Published at once, a
+backlog of seconds overran a reader's keep-last history: a Python subscriber taking about 2000
+messages/s, depth 1000, received 9622 of 20962 estimates after a 20 s hold (BENCHMARKS.md,
+"Session 7: the start-up backlog").
 
     ros2 run uav_attitude_est kf_estimator --ros-args -p mode:=batista
 """
 
 from __future__ import annotations
 
+import math
 import sys
 import threading
 import time
@@ -24,6 +30,7 @@ from collections import deque
 from typing import Any
 
 import numpy as np
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from sensor_msgs.msg import Imu
 
@@ -43,6 +50,12 @@ OUTPUT_QOS_DEPTH = 1000
 # each); a first start's compile took 12 s idle, 18.8 s on a loaded 2-core machine (BENCHMARKS.md)
 STARTUP_QUEUE = 60000
 MAX_TAKEN_PER_WAIT = 100  # messages handled per executor wake-up beyond the first
+# The start-up backlog's pace: its samples are published at this many times the rate they arrived
+# at (the live ones queued behind them), so a reader that takes that many times the input rate gets
+# every estimate, and the backlog takes 1 / (DRAIN_FACTOR - 1) times as long as it gathered to clear.
+DRAIN_FACTOR = 2.0
+DRAIN_PERIOD = 0.01  # s between two chunks of the backlog (steady clock)
+DRAIN_MAX_CHUNK = 200  # samples per chunk at most (about 10 ms of the executor): input and services go on
 
 
 class KfEstimator(Node):
@@ -54,6 +67,15 @@ class KfEstimator(Node):
         self.handler: KfHandler | None = None  # made when the compiled step is ready
         self.queued: deque[bytes] = deque(maxlen=STARTUP_QUEUE)
         self.dropped_at_start = 0  # samples beyond STARTUP_QUEUE while compiling
+        self._queueing = True  # input goes to `queued`: compiling, or the backlog not yet published
+        self._first_queued_at: float | None = None  # monotonic, while compiling
+        self._last_queued_at = 0.0
+        self.backlog = 0  # samples queued when the filter became ready
+        self.backlog_rate = 0.0  # Hz the backlog is published at (0: none)
+        self._drain_timer = None
+        self._drain_budget = 0.0  # samples due, not yet processed (a token bucket)
+        self._drain_last = 0.0
+        self._drain_start = 0.0
         self._outputs = [
             self.create_publisher(msg_type, topic, OUTPUT_QOS_DEPTH) for topic, msg_type in OUTPUT_TOPICS.items()
         ]
@@ -97,16 +119,50 @@ class KfEstimator(Node):
         super().destroy_node()
 
     def _on_compiled(self) -> None:
-        """In the executor: make the handler, process the queued samples in order."""
+        """In the executor: make the handler, start publishing the queued samples in order (`_drain`)."""
         if self._compile_error is not None:
             raise self._compile_error
         self.handler = KfHandler(self.config)  # a mode set meanwhile compiles at its first sample
+        self.backlog = len(self.queued)
+        arrived = self.backlog + self.dropped_at_start
+        span = 0.0 if self._first_queued_at is None else self._last_queued_at - self._first_queued_at
+        # arrivals 1 .. n-1 spread over the span; all at once (or one sample): in chunks as fast as they go
+        self.backlog_rate = DRAIN_FACTOR * (arrived - 1) / span if span > 0 else math.inf
+        pace = f", at {self.backlog_rate:.0f} Hz" if math.isfinite(self.backlog_rate) else ", at once"
+        pace = pace if self.backlog else ""
         self.get_logger().info(
             f"filter ready, mode {self.config.mode!r} ({self._compiled_how}, {self._compile_seconds:.1f} s); "
-            f"processing the {len(self.queued)} sample(s) queued meanwhile ({self.dropped_at_start} dropped)"
+            f"processing the {self.backlog} sample(s) queued meanwhile ({self.dropped_at_start} dropped){pace}"
         )
-        while self.queued:
+        if not self.queued:
+            self._queueing = False
+            return
+        self._drain_start = self._drain_last = time.monotonic()
+        self._drain_timer = self.create_timer(DRAIN_PERIOD, self._drain, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self._drain()
+
+    def _drain(self) -> None:
+        """Timer: the queued samples due since the last chunk (backlog_rate), in order; once the
+        queue is empty, input is processed as it comes."""
+        now = time.monotonic()
+        if math.isinf(self.backlog_rate):
+            due = float(DRAIN_MAX_CHUNK)
+        else:
+            due = min(self._drain_budget + self.backlog_rate * (now - self._drain_last), DRAIN_MAX_CHUNK)
+        self._drain_last = now
+        n = min(int(due), len(self.queued))
+        self._drain_budget = due - n
+        for _ in range(n):
             self._process(self.queued.popleft())
+        if self.queued:
+            return
+        self._queueing = False
+        self.destroy_timer(self._drain_timer)
+        self._drain_timer = None
+        self.get_logger().info(
+            f"start-up backlog done: {self.backlog} queued sample(s) and those arriving meanwhile processed in "
+            f"{time.monotonic() - self._drain_start:.1f} s, now live ({self.dropped_at_start} dropped at start-up)"
+        )
 
     def _reconfigure(self, config: KfConfig) -> None:
         self.config = config
@@ -125,6 +181,8 @@ class KfEstimator(Node):
             ready=h is not None,
             queued=len(self.queued),
             dropped_at_start=self.dropped_at_start,
+            backlog=self.backlog,
+            backlog_rate=self.backlog_rate if self._queueing else 0.0,
             refused={} if h is None else dict(h.refused_by_cause),
             flagged={} if h is None else dict(h.flagged_by_cause),
             restarts=0 if h is None else h.restarts,
@@ -150,11 +208,15 @@ class KfEstimator(Node):
                 self._take(taken[0])
 
     def _take(self, data: bytes) -> None:
-        self.input.arrived(time.monotonic())
+        now = time.monotonic()
+        self.input.arrived(now)
         self._last_input = data
-        if self.handler is None:
+        if self._queueing:
             self.dropped_at_start += len(self.queued) == STARTUP_QUEUE
             self.queued.append(data)
+            if self.handler is None:
+                self._first_queued_at = now if self._first_queued_at is None else self._first_queued_at
+                self._last_queued_at = now
             return
         self._process(data)
 
