@@ -32,6 +32,7 @@ ROS network rule: loopback only, ROS_DOMAIN_ID `--domain-id`, logs in a temporar
 from __future__ import annotations
 
 import argparse
+import hashlib
 import os
 import signal
 import subprocess
@@ -93,10 +94,13 @@ except KeyboardInterrupt:
 class Proc:
     """A subprocess whose output lines are collected."""
 
-    def __init__(self, argv: list[str], stdin: bool = False, env: dict[str, str] | None = None) -> None:
+    def __init__(
+        self, argv: list[str], stdin: bool = False, env: dict[str, str] | None = None, cwd: Path | None = None
+    ) -> None:
         self.popen = subprocess.Popen(
             argv,
             env=env,
+            cwd=cwd,
             stdin=subprocess.PIPE if stdin else subprocess.DEVNULL,
             stdout=subprocess.PIPE,
             stderr=subprocess.STDOUT,
@@ -171,7 +175,8 @@ def batch_taker(subscriptions: dict, topic: str, msg_type: type, callback):
 
     def take(data: bytes) -> None:
         callback(data)
-        with subscriptions[topic].handle as handle:
+        handle = subscriptions[topic].handle
+        with handle:  # as rclpy's executor takes a message
             while (taken := handle.take_message(msg_type, True)) is not None:
                 callback(taken[0])
 
@@ -207,8 +212,10 @@ def run_direct(args: argparse.Namespace) -> None:
     depth = args.output_depth or 1000
     node, executor, stamps, arrivals, _ = reader(("/attitude_est",), args.reader_depth, args.reader == "batched")
     writer = Proc([sys.executable, "-c", DIRECT_WRITER, str(args.direct), str(depth)])
-    spin_until_quiet(executor, arrivals, lambda: writer.has("published"), 60.0)
-    writer.stop()
+    try:
+        spin_until_quiet(executor, arrivals, lambda: writer.has("published"), 60.0)
+    finally:
+        writer.stop()
     got = stamps["/attitude_est"]
     print("\n".join(writer.lines))
     print(
@@ -228,22 +235,36 @@ def run_node(args: argparse.Namespace) -> None:
     start = time.perf_counter()
     snippet = NODE.format(hold=args.hold, depth=args.output_depth or 0, factor=args.drain_factor or 0)
     argv = [sys.executable, "-c", snippet, "--ros-args", "-p", "reliability:=reliable", "-p", "qos_depth:=50000"]
-    kf = Proc(argv, env=dict(os.environ, PYTHONPATH=str(args.source)) if args.source else None)
+    # from --source: its folder first on sys.path (`python -c` puts the working folder there)
+    env = dict(os.environ, RCUTILS_LOGGING_BUFFERED_STREAM="0", PYTHONUNBUFFERED="1")  # its log lines as they come
+    if args.source:
+        # numba's cache index records its source file's stamp: two trees sharing one cache folder
+        # evict each other's entries, so the other tree gets a folder of its own, warmed first
+        cache = Path(tempfile.gettempdir()) / (
+            "startup_backlog_numba_" + hashlib.sha256(str(args.source.resolve()).encode()).hexdigest()[:12]
+        )
+        env.update(PYTHONPATH=str(args.source), NUMBA_CACHE_DIR=str(cache))
+        warm = "from uav_attitude_est.core import api; api.warm_up_in_child('batista')"
+        subprocess.run([sys.executable, "-c", warm], env=env, cwd=args.source, check=True)
+    kf = Proc(argv, env=env, cwd=args.source)
     feeder = Proc([sys.executable, str(HERE / "node_peers.py"), "feeder-on-request", "/imu/data_raw"], stdin=True)
-    deadline = time.monotonic() + 60.0
-    while not feeder.has("feeder ready"):
-        executor.spin_once(timeout_sec=0.05)
-        if time.monotonic() > deadline or feeder.popen.poll() is not None:
-            sys.exit("the feeder did not start:\n" + "\n".join(feeder.lines + kf.lines))
-    fed_at = time.perf_counter() - start
-    count = round(args.rate * (args.hold + args.after))  # the hold began before: `after` s live at least
-    feeder.popen.stdin.write(f"{args.rate} {count}\n")
-    feeder.popen.stdin.flush()
-    spin_until_quiet(executor, arrivals, lambda: feeder.has("sent"), args.hold + args.after + 120.0)
-    last_diagnostics = dict(diagnostics)
-    feeder.popen.stdin.close()
-    feeder.stop()
-    kf.stop()
+    try:  # the node and the feeder never outlive this process (they would publish into the next run)
+        deadline = time.monotonic() + 60.0
+        while not feeder.has("feeder ready"):
+            executor.spin_once(timeout_sec=0.05)
+            if time.monotonic() > deadline or feeder.popen.poll() is not None:
+                sys.exit("the feeder did not start:\n" + "\n".join(feeder.lines + kf.lines))
+        fed_at = time.perf_counter() - start
+        count = round(args.rate * (args.hold + args.after))  # the hold began before: `after` s live at least
+        feeder.popen.stdin.write(f"{args.rate} {count}\n")
+        feeder.popen.stdin.flush()
+        over = lambda: feeder.has("sent") and (kf.has("filter ready") or kf.popen.poll() is not None)  # noqa: E731
+        spin_until_quiet(executor, arrivals, over, args.hold + args.after + 120.0)
+        last_diagnostics = dict(diagnostics)
+        feeder.popen.stdin.close()
+    finally:
+        feeder.stop()
+        kf.stop()
     got = stamps["/attitude_est"]
     ready = [line for line in kf.lines if "filter ready" in line or "backlog" in line]
     print(
