@@ -59,7 +59,10 @@ def test_each_mode_publishes_the_core_estimates(harness, bag, mode):
         KfEstimator(context=harness.context, parameter_overrides=[Parameter("mode", value=mode), *RELIABLE_INPUT])
     )
     messages = imu_messages(bag)
-    harness.publish(messages, {t: len(messages) for t in ("/attitude_est", "/roll_pitch", "/gyro_bias")})
+    # 120 s: run alone with an empty numba cache, the node compiles its step first (35-50 s on this
+    # project's loaded 2-core machines, BENCHMARKS.md "Session 7: warm start"), then publishes the queue
+    expect = {t: len(messages) for t in ("/attitude_est", "/roll_pitch", "/gyro_bias")}
+    harness.publish(messages, expect, timeout=120.0)
     assert node.handler.refused == 0
     # The node's numbers are the batch API's, to the last bit (same core step, same stamps).
     imu = read_imu(bag)
