@@ -18,7 +18,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from uav_attitude_est import MODES, SampleStatus, estimate
+from uav_attitude_est import MODES, SampleStatus, estimate, make_filter
 from uav_attitude_est.core.params import STANDARD_GRAVITY as G
 from uav_attitude_est.core.rotations import inclination_error
 from uav_attitude_est.sim.rotating_body import rotating_body
@@ -127,3 +127,87 @@ def test_after_a_burst_of_garbage_the_error_returns_below_1_deg(mode, rate, star
     after = rec.t >= start + length + RECOVERY
     assert np.isfinite(error[burst[0] :]).all()
     assert error[after].max() < 1.0, (error[after].max(), e.count(SampleStatus.REINITIALISED))
+
+
+# batista's covariance update is P- - K C P- (batista._update), not the Joseph form: positive
+# definite only as long as rounding (about 1e-16 of P) stays below P's smallest eigenvalue. Checked
+# at every sample on the garbage streams above and on streams that rest (the zero angular rate
+# update), turn and accelerate (the bias hold, gain factor below 1): the smallest eigenvalue > 0.
+
+
+def _rest_turn_burst_stream(n: int, rate: float, seed: int):
+    """n samples at `rate` Hz, in segments: at rest for 3-8 s (gyro its bias plus 1 mrad/s of noise,
+    accelerometer gravity plus 0.02 m/s^2: batista's rest detection fires after its 1.5 s), turning at
+    up to 3 rad/s or level with a linear acceleration of up to 5 m/s^2 (the bias hold's factor falls
+    far below 1) for 0.5-3 s."""
+    rng = np.random.default_rng(seed)
+    bias = rng.normal(0.0, 0.005, 3)
+    gyro, accel = np.empty((n, 3)), np.empty((n, 3))
+    k = 0
+    while k < n:
+        kind = rng.integers(3)
+        m = min(n - k, int(rate * (rng.uniform(3.0, 8.0) if kind == 0 else rng.uniform(0.5, 3.0))))
+        up = rng.normal(0.0, 0.1, 3) + [0.0, 0.0, 1.0]
+        up /= np.linalg.norm(up)
+        gyro[k : k + m] = bias + rng.normal(0.0, 1e-3, (m, 3))
+        accel[k : k + m] = G * up + rng.normal(0.0, 0.02, (m, 3))
+        if kind == 1:
+            gyro[k : k + m] += rng.uniform(-3.0, 3.0, 3)  # the accelerometer does not follow: a test of P only
+        elif kind == 2:
+            accel[k : k + m] += rng.uniform(-5.0, 5.0, 3)
+        k += m
+    return np.arange(n) / rate, gyro, accel
+
+
+def _assert_covariance_positive_definite_at_every_sample(t, gyro, accel) -> int:
+    """Runs batista sample by sample; asserts its P exactly symmetric with a positive smallest
+    eigenvalue after every sample from the start on; returns how many samples were checked."""
+    f = make_filter("batista")
+    covariances = []
+    for k in range(len(t)):
+        f.update(t[k], gyro[k], accel[k])
+        if f.initialized:
+            covariances.append(f.state["cov"])
+    if not covariances:
+        return 0
+    cov = np.array(covariances)
+    np.testing.assert_array_equal(cov, np.swapaxes(cov, 1, 2))
+    smallest = np.linalg.eigvalsh(cov)[:, 0]
+    assert smallest.min() > 0.0, (int(np.argmin(smallest)), smallest.min())
+    return len(cov)
+
+
+@PROPERTIES
+@given(
+    n=st.integers(2, 300),
+    log_rate=st.floats(-1.0, 5.0),
+    garbage=st.sampled_from([0.0, 0.01, 0.1, 0.5]),
+    seed=st.integers(0, 2**32 - 1),
+)
+def test_batista_covariance_stays_positive_definite_on_any_stream(n, log_rate, garbage, seed):
+    _assert_covariance_positive_definite_at_every_sample(*_stream(n, log_rate, garbage, seed))
+
+
+@settings(derandomize=True, max_examples=6, deadline=None, database=None)
+@given(rate=st.sampled_from([50.0, 200.0, 1000.0]), seed=st.integers(0, 2**32 - 1))
+def test_batista_covariance_stays_positive_definite_at_rest_turning_and_accelerating(rate, seed):
+    t, gyro, accel = _rest_turn_burst_stream(int(20 * rate), rate, seed)
+    assert _assert_covariance_positive_definite_at_every_sample(t, gyro, accel) == len(t)
+
+
+@pytest.mark.slow
+def test_batista_covariance_stays_positive_definite_over_long_runs():
+    """The bundled real recordings and an hour of simulated hover with 5 deg/s gyro biases and
+    translational bursts (the bias hold at work), at every sample (measured: the smallest eigenvalue
+    stays above 1e-5, 3e-5 of the largest, docs/estimation.md)."""
+    from pathlib import Path
+
+    from uav_attitude_est.data.bags import read_imu
+    from uav_attitude_est.sim.hover import hover_with_bursts
+
+    bags = Path(__file__).resolve().parents[1] / "bags"
+    for name in ("broad_01_undisturbed_slow_rotation_A", "dfjimu_data_2D_01_imu1", "justa_Justa_dataset", "px4_sample"):
+        imu = read_imu(bags / name)
+        assert _assert_covariance_positive_definite_at_every_sample(imu.t, imu.gyro, imu.accel) == len(imu.t)
+    t, gyro, accel, _ = hover_with_bursts(np.radians([5.0, -5.0, 5.0]), seed=0, duration=3600.0)
+    assert _assert_covariance_positive_definite_at_every_sample(t, gyro, accel) == len(t)

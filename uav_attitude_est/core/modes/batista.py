@@ -17,8 +17,10 @@ accelerometer reading, kinematics.py):
   rate, Groves 2013 sec. 4.4.2) turn x1 too; as white noise they add `scale_factor_noise` |w|^2
   to Sigma's gravity block (w the bias-corrected rate): the filter trusts the gyro less while the
   body turns fast and more while it is steady, so a slow translation is smoothed over more.
-- correction: measurement a_k with variance Theta / dt; Joseph form for the covariance, so it
-  stays symmetric positive definite. Theta is adapted to linear accelerations by default:
+- correction: measurement a_k with variance Theta / dt; the covariance P = P- - K C P- (the Joseph
+  form's value for the optimal gain, in a third of its products; `_update`), kept exactly symmetric;
+  it stays positive definite here by a wide margin (its smallest eigenvalue above 3e-5 of its largest
+  over long runs, test_properties.py). Theta is adapted to linear accelerations by default:
   Theta (1 + D / s^2), D the mean square of the innovation (`accel_lowpass.disturbance_factor`,
   `accel_disturbance_scale` s; 0 keeps Theta fixed, as in the seed). The bias rows of the gain, and
   the bias random walk, are scaled by 1 / (1 + D / s_b^2) (`bias_disturbance_scale` s_b, `_bias_hold`:
@@ -137,7 +139,7 @@ SCRATCH = km.record_dtype(
         ("fp_gb", np.float64, (3, 3)),  #                      R P_gb + M P_bb
         ("inverse", np.float64, (3, 3)),  # (P-_gg + Theta / dt)^-1: C P- C^T is the gravity block
         ("gain", np.float64, (6, 3)),  # K = P- C^T (C P- C^T + Theta / dt)^-1
-        ("joseph", np.float64, (6, 6)),  # (I - K C) P-
+        ("gain_product", np.float64, (6, 6)),  # G = K C P-, upper triangle
     ],
 )
 PARAMS = km.record_dtype(
@@ -225,7 +227,8 @@ def _bias_hold(state, p):
     then drives the attitude wrong once the acceleration is over. So while D is large the bias rows of
     the gain are scaled down: the partial update of a partial-update Schmidt-Kalman filter (Brink,
     J. Guidance, Control, and Dynamics 40(9), 2017; 0 would be Schmidt's consider state), the
-    covariance by the Joseph form, which holds for any gain. Its random walk is scaled with it:
+    covariance that of the scaled gain (the Joseph form's value for it, `_update`). Its random walk is
+    scaled with it:
     otherwise P_bb grows while the bias is held, and the first quiet samples then learn it at a jump
     (measured with a first version that scaled the gain alone, s_b = 1 m/s^2: BROAD's slow translation
     0.318 -> 0.347 deg; gain and walk together 0.283; BENCHMARKS.md, session 6, and
@@ -278,44 +281,40 @@ def _predict(state, scratch, p, dt):
 @inline
 def _update(state, scratch, first, r0, r1, r2, variance, bias_gain):
     """The Kalman update by a measurement of one 3-block of the state, C = [I3, 0] (first = 0: x1) or
-    [0, I3] (first = 3: x2), innovation (r0, r1, r2), variance `variance` I3:
-    K = P- C^T (C P- C^T + variance I)^-1, its bias rows times `bias_gain` (`_bias_hold`), and the Joseph form
-    P = (I - K C) P- (I - K C)^T + variance K K^T (symmetric positive definite whatever the
-    rounding), with (I - K C) P- = P- - K (C P-); only the upper triangle is computed, then mirrored."""
-    cov, gain, inverse, joseph = state.cov, scratch.gain, scratch.inverse, scratch.joseph
+    [0, I3] (first = 3: x2), innovation (r0, r1, r2), variance `variance` I3: the gain
+    K = P- C^T (C P- C^T + variance I)^-1 with its bias rows times h = `bias_gain` (`_bias_hold`), K' = D K,
+    D = diag(I3, h I3), and the covariance of that gain,
+        P = (I - K' C) P- (I - K' C)^T + variance K' K'^T = P- - D G - G D + D G D,   G = K C P-,
+    since K (C P- C^T + variance I) K^T = G and G is symmetric: entry by entry P = P- - c .* G, c = 1 but
+    2h - h^2 on the bias block. That is the Joseph form's value for this gain in a third of its products
+    (G, 21 entries of the upper triangle, then mirrored: P is exactly symmetric), without its guarantee
+    of a positive definite P whatever the rounding. Safe here: rounding moves P by about 1e-16 of its
+    largest eigenvalue, and its smallest stays above 3e-5 of it at every sample of the bundled real
+    recordings and of an hour-long simulated hover with bursts (test_properties.py also checks P at
+    every sample of arbitrary streams); this update moves the estimates from the Joseph form's by
+    1.7e-13 deg and 2.8e-14 deg/s at most there (session 7, BENCHMARKS.md)."""
+    cov, gain, inverse, product = state.cov, scratch.gain, scratch.inverse, scratch.gain_product
     innovation_cov = scratch.fp_gg  # F P is no longer needed
     for i in range(3):
         for j in range(3):
             innovation_cov[i, j] = cov[first + i, first + j] + (variance if i == j else 0.0)
     _inverse_3x3_into(innovation_cov, inverse)
-    for i in range(6):  # K = P- C^T S^-1
+    for i in range(6):  # K = P- C^T S^-1, unscaled
         for j in range(3):
             gain[i, j] = (
                 cov[i, first] * inverse[0, j] + cov[i, first + 1] * inverse[1, j] + cov[i, first + 2] * inverse[2, j]
             )
-    if bias_gain != 1.0:
-        for i in range(3, 6):
-            for j in range(3):
-                gain[i, j] *= bias_gain
     gravity, bias = state.gravity, state.bias
     for i in range(3):
         gravity[i] += gain[i, 0] * r0 + gain[i, 1] * r1 + gain[i, 2] * r2
-        bias[i] += gain[3 + i, 0] * r0 + gain[3 + i, 1] * r1 + gain[3 + i, 2] * r2
-    for i in range(6):  # (I - K C) P- = P- - K P-[first:first+3, :]
-        for j in range(6):
-            joseph[i, j] = cov[i, j] - (
-                gain[i, 0] * cov[first, j] + gain[i, 1] * cov[first + 1, j] + gain[i, 2] * cov[first + 2, j]
-            )
-    for i in range(6):  # ((I - K C) P-) (I - K C)^T = joseph - joseph C^T K^T, plus variance K K^T
+        bias[i] += bias_gain * (gain[3 + i, 0] * r0 + gain[3 + i, 1] * r1 + gain[3 + i, 2] * r2)
+    held = bias_gain * (2.0 - bias_gain)  # c on the bias block: 2h - h^2
+    for i in range(6):  # G = K (C P-) = K P-[first:first+3, :], upper triangle
         for j in range(i, 6):
-            value = joseph[i, j] - (
-                joseph[i, first] * gain[j, 0] + joseph[i, first + 1] * gain[j, 1] + joseph[i, first + 2] * gain[j, 2]
-            )
-            value += variance * (gain[i, 0] * gain[j, 0] + gain[i, 1] * gain[j, 1] + gain[i, 2] * gain[j, 2])
-            cov[i, j] = value
-    for i in range(6):
-        for j in range(i):
-            cov[i, j] = cov[j, i]
+            product[i, j] = gain[i, 0] * cov[first, j] + gain[i, 1] * cov[first + 1, j] + gain[i, 2] * cov[first + 2, j]
+    for i in range(6):  # P = P- - c .* G, mirrored
+        for j in range(i, 6):
+            cov[i, j] = cov[j, i] = cov[i, j] - (held * product[i, j] if i >= 3 else product[i, j])
 
 
 @inline
