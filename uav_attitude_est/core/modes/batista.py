@@ -124,8 +124,16 @@ STATE = km.record_dtype(
         ("gravity", np.float64, 3),  # x1, m/s^2: body-axes gravity reaction (FLU)
         ("bias", np.float64, 3),  # x2, rad/s: gyro bias (FLU)
         ("cov", np.float64, (6, 6)),  # P of (x1, x2)
+        # roll and pitch of x1 (eq. 2) kept beside it (`_keep_angles`): each from the last by the
+        # series of the small angle between the two directions, not by two atan2 calls
+        ("angles", np.float64, 2),  # rad, FLU roll and pitch of `angles_of`
+        ("angles_of", np.float64, 4),  # the x1 they belong to (m/s^2) and its |(x1_y, x1_z)|
+        ("angles_turns", np.int64),  # how many times in a row they were taken from the last
     ],
 )
+# `_keep_angles` takes the angles from the last ones at most this many times in a row, then by atan2
+# again: each step rounds by an ulp or so, which so adds up to a few 1e-15 rad at most.
+_ANGLE_TURNS = 1000
 # Scratch of a step: nothing is allocated per sample, no buffer holds two things. Only the blocks
 # the structure needs: F = [[R, M], [0, I]] and C = [I, 0] (module docstring).
 SCRATCH = km.record_dtype(
@@ -352,6 +360,27 @@ def _reinitialise(state, scratch, p):
 
 
 @inline
+def _keep_angles(state):
+    """Roll and pitch of x1, atan2(x1_y, x1_z) and atan2(-x1_x, |(x1_y, x1_z)|) (eq. 2), kept in the
+    state for `read`: from the last ones by the series of the angle between the two directions while
+    it is small (`kinematics.atan2_near`: the same angles to rounding, no atan2 call), by atan2 after a
+    start, a large turn or `_ANGLE_TURNS` steps in a row (a zeroed record's direction is never near).
+    Measured: within 1e-14 rad of atan2's on the bundled real recordings (session 7, BENCHMARKS.md)."""
+    g, kept, angles = state.gravity, state.angles_of, state.angles
+    gx, gy, gz = g[0], g[1], g[2]
+    h = math.sqrt(gy * gy + gz * gz)
+    if state.angles_turns < _ANGLE_TURNS:
+        roll = km.atan2_near(gy, gz, angles[0], kept[1], kept[2])
+        pitch = km.atan2_near(-gx, h, angles[1], -kept[0], kept[3])
+        state.angles_turns += 1
+    else:
+        roll, pitch = math.atan2(gy, gz), math.atan2(-gx, h)
+        state.angles_turns = 0
+    angles[0], angles[1] = km.wrap_angle(roll), min(max(pitch, -0.5 * math.pi), 0.5 * math.pi)
+    kept[0], kept[1], kept[2], kept[3] = gx, gy, gz, h
+
+
+@inline
 def step(state, scratch, p, t, gyro, accel):
     """One sample; returns its SampleStatus code (core/status.py; negative: refused, state unchanged)."""
     status, dt = km.prepare_inputs(state, scratch, p, t, gyro, accel)
@@ -376,39 +405,48 @@ def step(state, scratch, p, t, gyro, accel):
             squared_norm = state.gravity[0] ** 2 + state.gravity[1] ** 2 + state.gravity[2] ** 2
             for i in range(3):
                 state.cov[i, i] += squared_norm * km.saturation_variance(p, dt)
+    if status >= 0:
+        _keep_angles(state)
     return status
 
 
 @inline
 def read(state, p, out_roll_pitch, out_quaternion, out_bias, out_cov):
-    cov = state.cov
+    cov, kept = state.cov, state.angles_of
     gx, gy, gz = state.gravity[0], state.gravity[1], state.gravity[2]
-    roll, pitch = km.flu_roll_pitch(state.gravity)
-    # Jacobian of (roll, pitch) = (atan2(gy, gz), atan2(-gx, h)), h = |(gy, gz)|, with respect to x1
+    # roll, pitch = atan2(gy, gz), atan2(-gx, h), h = |(gy, gz)| (eq. 2, `kinematics.flu_roll_pitch`):
+    # those the step kept if they belong to this x1 (`_keep_angles`), else (a record written from
+    # outside: `set_state`, the smoother's fusion) by atan2
     h2 = gy * gy + gz * gz
-    h = math.sqrt(h2)
-    n2 = gx * gx + h2
-    if h2 > 0.0:
-        j_roll = (0.0, gz / h2, -gy / h2)
-        j_pitch = (-h / n2, gx * gy / (h * n2), gx * gz / (h * n2))
+    if kept[0] == gx and kept[1] == gy and kept[2] == gz:
+        roll, pitch, h = state.angles[0], state.angles[1], kept[3]
     else:
-        j_roll = j_pitch = (0.0, 0.0, 0.0)
-    t00 = t01 = t10 = t11 = 0.0
-    for i in range(3):
-        for k in range(3):
-            c = cov[i, k]
-            t00 += j_roll[i] * c * j_roll[k]
-            t01 += j_roll[i] * c * j_pitch[k]
-            t10 += j_pitch[i] * c * j_roll[k]
-            t11 += j_pitch[i] * c * j_pitch[k]
+        h = math.sqrt(h2)
+        roll, pitch = math.atan2(gy, gz), math.atan2(-gx, h)
+    n2 = gx * gx + h2
+    # their covariance, J P_gg J^T, J the Jacobian of (roll, pitch) with respect to x1:
+    # d roll = (0, gz, -gy) / h^2, d pitch = (-h^2, gx gy, gx gz) / (h n^2), by two reciprocals
+    inverse_n = 1.0 / math.sqrt(n2) if n2 > 0.0 else 0.0
+    if h2 > 0.0:
+        inverse_h = 1.0 / h
+        inverse_h2, inverse_n2 = inverse_h * inverse_h, inverse_n * inverse_n
+        r1, r2 = gz * inverse_h2, -gy * inverse_h2
+        cross = gx * inverse_h * inverse_n2
+        q0, q1, q2 = -h * inverse_n2, cross * gy, cross * gz
+    else:  # x1 along x: roll undefined, both rows 0 (as the seed's eq. 2 at pitch +-90 deg)
+        inverse_h = r1 = r2 = q0 = q1 = q2 = 0.0
+    # u = P_gg J_roll^T (J_roll's first entry is 0), v = P_gg J_pitch^T
+    u0, u1, u2 = cov[0, 1] * r1 + cov[0, 2] * r2, cov[1, 1] * r1 + cov[1, 2] * r2, cov[2, 1] * r1 + cov[2, 2] * r2
+    v0 = cov[0, 0] * q0 + cov[0, 1] * q1 + cov[0, 2] * q2
+    v1 = cov[1, 0] * q0 + cov[1, 1] * q1 + cov[1, 2] * q2
+    v2 = cov[2, 0] * q0 + cov[2, 1] * q1 + cov[2, 2] * q2
     # into out_cov, exactly symmetric; write_outputs_halves then only applies the frame's signs in place
-    out_cov[0, 0], out_cov[1, 1] = t00, t11
-    out_cov[0, 1] = out_cov[1, 0] = 0.5 * (t01 + t10)
+    out_cov[0, 0], out_cov[1, 1] = r1 * u1 + r2 * u2, q0 * v0 + q1 * v1 + q2 * v2
+    out_cov[0, 1] = out_cov[1, 0] = 0.5 * ((q0 * u0 + q1 * u1 + q2 * u2) + (r1 * v1 + r2 * v2))
     # the quaternion's half angles from x1's direction cosines (cos roll = gz / h, cos pitch = h / n):
     # no trig call for angles just computed by atan2
-    n = math.sqrt(n2)
-    sr, cr = km.half_angle(gz / h, gy / h) if h2 > 0.0 else (0.0, 1.0)
-    sp, cp = km.half_angle(h / n, -gx / n) if n2 > 0.0 else (0.0, 1.0)
+    sr, cr = km.half_angle(gz * inverse_h, gy * inverse_h) if h2 > 0.0 else (0.0, 1.0)
+    sp, cp = km.half_angle(h * inverse_n, -gx * inverse_n) if n2 > 0.0 else (0.0, 1.0)
     km.write_outputs_halves(
         roll, pitch, (sr, cr, sp, cp), state.bias, out_cov, p.frd, out_roll_pitch, out_quaternion, out_bias, out_cov
     )
