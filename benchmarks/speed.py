@@ -1,12 +1,14 @@
 """Speed of the filters, batch and per sample, beside VQF's compiled batch update, in one run.
 
-Run by hand: `python benchmarks/speed.py [--samples N] [--repeats R]`. Synthetic 200 Hz IMU data
+Run by hand: `python benchmarks/speed.py [--samples N] [--repeats R] [--batch-only]`. Synthetic 200 Hz IMU data
 (random rates and accelerometer noise); best of R rounds, each running every path in turn, after
 a warm-up (numba compiles, or loads its cache, on the first call), timed as this process's CPU
 time (`time.process_time`: on a machine shared with other jobs, wall time counts their turns too).
 Prints microseconds per sample, the ratio to VQF's `updateBatch` measured in the same run (time /
 VQF's time: below 1 is faster than VQF) and its inverse, the speed-up over VQF; then the offline
 smoother (`estimate(..., smooth=True)`) against VQF's offline (forward-backward) `offlineVQF`.
+`--batch-only`: VQF's `updateBatch` and each mode's `estimate()` alone (issue 9's batch goal, in a
+fifth of the time).
 """
 
 from __future__ import annotations
@@ -41,6 +43,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--samples", type=int, default=200_000)
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--batch-only", action="store_true", help="VQF updateBatch and estimate() batch only")
     args = parser.parse_args()
     n = args.samples
     rng = np.random.default_rng(0)
@@ -56,13 +59,16 @@ def main() -> None:
 
         runs["VQF updateBatch (C++)"] = lambda: VQF(1 / 200.0).updateBatch(gyro, accel)
         counts["VQF updateBatch (C++)"] = n
-        runs[OFFLINE_VQF] = lambda: offlineVQF(gyro, accel, None, 1 / 200.0)
-        counts[OFFLINE_VQF] = n
+        if not args.batch_only:
+            runs[OFFLINE_VQF] = lambda: offlineVQF(gyro, accel, None, 1 / 200.0)
+            counts[OFFLINE_VQF] = n
     except ImportError:
         print("(vqf not installed: no reference ratio)")
     for mode in MODES:
         runs[f"{mode} estimate() batch"] = lambda m=mode: estimate(t, gyro, accel, mode=m)
         counts[f"{mode} estimate() batch"] = n
+        if args.batch_only:
+            continue
 
         def per_sample(m=mode):
             f = make_filter(m)
@@ -82,7 +88,8 @@ def main() -> None:
     if OFFLINE_VQF in timings:
         ratios = ", ".join(f"{m} {timings[f'{m} smooth=True'] / timings[OFFLINE_VQF]:.2f}" for m in MODES)
         print(f"smooth=True / offline VQF's time: {ratios}")
-    print(f"command: python benchmarks/speed.py --samples {n} --repeats {args.repeats}")
+    only = " --batch-only" if args.batch_only else ""
+    print(f"command: python benchmarks/speed.py --samples {n} --repeats {args.repeats}{only}")
 
 
 if __name__ == "__main__":
