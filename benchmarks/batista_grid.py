@@ -1,7 +1,7 @@
 """How batista's defaults were chosen (issue 8), and whether the choice generalises.
 
 Run by hand (needs ../shared/datasets and vqf, about 20 minutes on 2 shared cores):
-    python benchmarks/batista_grid.py [--datasets ../shared/datasets] [--json results.json]
+    python benchmarks/batista_grid.py [--datasets ../shared/datasets] [--grid NAME=V1,V2 ...] [--json results.json]
 For each setting of a grid over `scale_factor_noise`, `accel_noise`, `initial_bias_variance`,
 `bias_process_noise`, `accel_disturbance_scale` and `bias_disturbance_scale` (the other parameters at
 their defaults, so with the rest detection): the mean RMS inclination error per dataset (as benchmarks/accuracy.py), its
@@ -11,7 +11,8 @@ test_accuracy.py, seeds 0 and 1; the goal is 1 deg). The rule: among the setting
 is below HOVER_MARGIN, the one whose worst ratio to VQF over the datasets is the lowest (the goal:
 below VQF on every dataset). Then the same rule applied to three datasets, reported on the fourth
 (leave one dataset out), and to BROAD without one trial (leave one trial type out). Prints the
-command that produced it.
+command that produced it. `--grid NAME=V1,V2,...` (repeatable): this grid instead of GRID, the other
+parameters at their defaults (e.g. one parameter that was never in GRID, against its default).
 """
 
 from __future__ import annotations
@@ -66,11 +67,13 @@ def with_hover(row: Row) -> str:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--datasets", type=Path, default=DEFAULT_DATASETS)
+    parser.add_argument("--grid", action="append", default=[], help="NAME=V1,V2,...: this grid instead of GRID")
     parser.add_argument("--json", type=Path, help="write every setting's errors here")
     args = parser.parse_args()
+    grid = {n: tuple(json.loads(f"[{v}]")) for n, v in (item.split("=", 1) for item in args.grid)} or GRID
     data = load_datasets(args.datasets)
     vqf = vqf_errors(data)
-    rows = run_grid("batista", GRID, data, vqf, lambda params: {"hover": hover_error(params)})
+    rows = run_grid("batista", grid, data, vqf, lambda params: {"hover": hover_error(params)})
     print("\nVQF: " + ", ".join(f"{d} {np.mean(list(vqf[d].values())):.4f}" for d in data))
     print(f"{sum(map(within_hover_goal, rows))} of {len(rows)} settings below {HOVER_MARGIN} deg in hover")
     print_choices(rows, vqf, within_hover_goal, with_hover)

@@ -73,6 +73,11 @@ from uav_attitude_est.core.params import (
 # accel_disturbance_scale was in the grid (fixed at 5), BROAD left out chose a setting 1.08 times
 # VQF's error on BROAD: the rate-scaled gyro noise that justa and px4 want follows BROAD's
 # translations unless the accelerometer's noise adapts at a lower acceleration.
+# rest_time 0.5 s (session 7; VQF's 1.5 before, never in that grid): `batista_grid.py --grid
+# rest_time=0.5,1.0,1.5` chooses 0.5 on every dataset and with each left out (dfjimu 1.6184 -> 1.5838,
+# px4 0.1351 -> 0.1275 deg: their short rests measure the bias too; BROAD 0.5366 and justa 3.2900 as
+# before, the hover unchanged at 0.80 deg: it never rests).
+REST_TIME = 0.5
 
 
 @dataclass(frozen=True)
@@ -115,7 +120,7 @@ class BatistaParams(CommonParams):
     rest_bias_noise: float = rest_bias_noise()
     rest_gyro_threshold: float = rest_gyro_threshold()
     rest_accel_threshold: float = rest_accel_threshold()
-    rest_time: float = rest_time()
+    rest_time: float = rest_time(REST_TIME)
 
 
 STATE = km.record_dtype(
