@@ -11,12 +11,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import rclpy
 from processes import Process, cli, executable
 from rclpy.serialization import deserialize_message
 from ros_harness import IMU_TOPIC, REFERENCE_TOPIC, write_test_bag
 
 from uav_attitude_est.core.rotations import inclination_error
 from uav_attitude_est.data.bags import iter_raw, read_quaternions, read_vectors, topic_types
+from uav_attitude_est.nodes import runtime
 from uav_attitude_est.tools.ros_types import message_class
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
@@ -137,6 +139,32 @@ def test_installed_executable_refuses_a_bad_mode():
     )
     assert result.returncode != 0
     assert "parameter 'mode' = 'foo': must be one of 'scalar', 'augmented', 'batista'" in result.stderr
+
+
+def test_a_signal_between_the_node_and_its_executor_stops_cleanly(monkeypatch):
+    """A signal that lands after the node is built and before it spins (the inclinometer logs "ready"
+    there) stops it like one during the spin: exit 0, the node destroyed, rclpy shut down. The signal
+    is stood in for by the executor's constructor raising what the handler raises."""
+
+    class InterruptedExecutor:
+        def __init__(self):
+            raise KeyboardInterrupt
+
+    class RecordingNode:
+        destroyed = False
+
+        def destroy_node(self):
+            RecordingNode.destroyed = True
+
+    monkeypatch.setattr(runtime, "SingleThreadedExecutor", InterruptedExecutor)
+    handlers = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        assert runtime.run_node(RecordingNode, "test_node", []) == 0
+    finally:
+        for sig, handler in handlers.items():  # run_node installs the nodes' handlers in this process
+            signal.signal(sig, handler)
+    assert RecordingNode.destroyed
+    assert not rclpy.ok()
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])

@@ -53,25 +53,23 @@ def run_node(make_node: Callable[[], Node], name: str, args: list[str] | None = 
     except Exception as exc:  # noqa: BLE001 - rcl reports bad arguments (e.g. a params file) as RCLError
         print(f"[{name}] cannot start: {exc}", file=sys.stderr, flush=True)
         return 1
+    node = None
     try:
-        try:
-            node = make_node()
-        except StartupError as exc:
-            print(f"[{name}] cannot start: {exc}", file=sys.stderr, flush=True)
-            return 1
-        except KeyboardInterrupt:  # stopped while starting
-            return 0
+        # One try from the node's construction to the spin: a signal can land anywhere in it (the
+        # inclinometer logs "ready" before the executor exists), and each place must stop cleanly.
+        node = make_node()
         executor = SingleThreadedExecutor()
         executor.add_node(node)
-        try:
-            while True:  # short waits: the Python signal handlers run between them
-                executor.spin_once(timeout_sec=SIGNAL_CHECK_PERIOD)
-        except (KeyboardInterrupt, ExternalShutdownException):
-            pass
-        finally:
-            node.destroy_node()
+        while True:  # short waits: the Python signal handlers run between them
+            executor.spin_once(timeout_sec=SIGNAL_CHECK_PERIOD)
+    except StartupError as exc:
+        print(f"[{name}] cannot start: {exc}", file=sys.stderr, flush=True)
+        return 1
+    except (KeyboardInterrupt, ExternalShutdownException):  # stopped, while starting or spinning
         return 0
     finally:
+        if node is not None:
+            node.destroy_node()
         rclpy.try_shutdown()
 
 
