@@ -48,14 +48,18 @@ def _stream(n: int, log_rate: float, garbage: float, seed: int):
     return values[:, 0].copy(), values[:, 1:4].copy(), values[:, 4:7].copy()
 
 
-@pytest.mark.parametrize("mode", MODES)
-@PROPERTIES
-@given(
+# The streams of `_stream`: 2-300 samples at 0.1 Hz to 100 kHz, a share of their values from GARBAGE
+ANY_STREAM = given(
     n=st.integers(2, 300),
     log_rate=st.floats(-1.0, 5.0),
     garbage=st.sampled_from([0.0, 0.01, 0.1, 0.5]),
     seed=st.integers(0, 2**32 - 1),
 )
+
+
+@pytest.mark.parametrize("mode", MODES)
+@PROPERTIES
+@ANY_STREAM
 def test_any_stream_gives_finite_unit_estimates_with_a_psd_covariance(mode, n, log_rate, garbage, seed):
     t, gyro, accel = _stream(n, log_rate, garbage, seed)
     e = estimate(t, gyro, accel, mode=mode)
@@ -178,12 +182,7 @@ def _assert_covariance_positive_definite_at_every_sample(t, gyro, accel) -> int:
 
 
 @PROPERTIES
-@given(
-    n=st.integers(2, 300),
-    log_rate=st.floats(-1.0, 5.0),
-    garbage=st.sampled_from([0.0, 0.01, 0.1, 0.5]),
-    seed=st.integers(0, 2**32 - 1),
-)
+@ANY_STREAM
 def test_batista_covariance_stays_positive_definite_on_any_stream(n, log_rate, garbage, seed):
     _assert_covariance_positive_definite_at_every_sample(*_stream(n, log_rate, garbage, seed))
 
