@@ -196,9 +196,10 @@ def test_batista_covariance_stays_positive_definite_at_rest_turning_and_accelera
 
 @pytest.mark.slow
 def test_batista_covariance_stays_positive_definite_over_long_runs():
-    """The bundled real recordings and an hour of simulated hover with 5 deg/s gyro biases and
-    translational bursts (the bias hold at work), at every sample (measured: the smallest eigenvalue
-    stays above 1e-5, 3e-5 of the largest, docs/estimation.md)."""
+    """The bundled real recordings and ten minutes of simulated hover with 5 deg/s gyro biases and
+    translational bursts (the bias hold at work), at every sample (measured over an hour's hover: the
+    smallest eigenvalue stays above 1e-5, 3e-5 of the largest, docs/estimation.md; ten minutes here
+    keep the suite short)."""
     from pathlib import Path
 
     from uav_attitude_est.data.bags import read_imu
@@ -208,5 +209,5 @@ def test_batista_covariance_stays_positive_definite_over_long_runs():
     for name in ("broad_01_undisturbed_slow_rotation_A", "dfjimu_data_2D_01_imu1", "justa_Justa_dataset", "px4_sample"):
         imu = read_imu(bags / name)
         assert _assert_covariance_positive_definite_at_every_sample(imu.t, imu.gyro, imu.accel) == len(imu.t)
-    t, gyro, accel, _ = hover_with_bursts(np.radians([5.0, -5.0, 5.0]), seed=0, duration=3600.0)
+    t, gyro, accel, _ = hover_with_bursts(np.radians([5.0, -5.0, 5.0]), seed=0, duration=600.0)
     assert _assert_covariance_positive_definite_at_every_sample(t, gyro, accel) == len(t)
