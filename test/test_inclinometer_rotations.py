@@ -96,6 +96,17 @@ def test_inclination_error_ignores_heading():
         assert inclination_error(Rotation.from_euler("z", 0.7).as_quat(), [0, 0, 0, 1]) == pytest.approx(0, abs=1e-7)
 
 
+@pytest.mark.parametrize("scale", [1.0005, 0.999, 1.02])
+def test_inclination_error_does_not_depend_on_the_quaternions_norm(scale):
+    # A recording's reference a little off the unit sphere (justa's: norm 1.00054) must score the same
+    # tilt: unnormalised, 1.0005 cos(e/2) clips to 1 below e = 3.6 deg and scored such errors as zero.
+    for tilt in (0.01, 0.05, 0.3):  # rad: 0.6, 2.9 and 17 deg
+        q_est = Rotation.from_euler("x", tilt).as_quat()
+        q_ref = scale * (Rotation.from_euler("z", 0.4) * Rotation.identity()).as_quat()
+        assert inclination_error(q_est, q_ref) == pytest.approx(tilt, abs=1e-7)  # arccos near 1: 1e-8 rad
+        assert inclination_error(scale * q_est, q_ref / scale) == pytest.approx(tilt, abs=1e-7)
+
+
 @pytest.mark.parametrize("frame", ["flu", "frd"])
 def test_bias_calibration_keeps_gravity(frame):
     # Section 1.4 with Experiment C's mean (FRD, m/s^2), converted for FLU.

@@ -68,8 +68,11 @@ def inclination_error(q_est: ArrayLike, q_ref: ArrayLike) -> NDArray[np.float64]
     """Inclination error (rad) between IMU-to-world quaternions, BROAD's definition.
 
     `d = q_est * conj(q_ref)` is the error rotation in the world frame; its rotation about the
-    vertical (heading) is removed: `err = 2 acos(sqrt(d_w^2 + d_z^2))`.
+    vertical (heading) is removed: `err = 2 acos(sqrt(d_w^2 + d_z^2))`, with `d` normalised first: a
+    reference a little off the unit sphere (a recording's own quaternions, norm 1.0005) would otherwise
+    scale `sqrt(d_w^2 + d_z^2)` and clip every error below a few degrees to zero.
     """
     d = quaternion_multiply(q_est, quaternion_conjugate(q_ref))
+    d = d / np.linalg.norm(d, axis=-1, keepdims=True)
     cos_half = np.sqrt(d[..., 3] ** 2 + d[..., 2] ** 2)
     return 2.0 * np.arccos(np.clip(cos_half, 0.0, 1.0))
