@@ -10,6 +10,7 @@ from __future__ import annotations
 import ast
 import os
 import re
+import shutil
 import subprocess
 import sys
 import time
@@ -19,6 +20,7 @@ from pathlib import Path
 import pytest
 from ros2_cli import colcon_install, install_env
 
+from uav_attitude_est.core import api
 from uav_attitude_est.tools.config_files import config_files
 
 pytestmark = pytest.mark.ros
@@ -182,11 +184,12 @@ def test_numba_is_imported_without_coverage_unless_a_measurement_runs():
     assert runs[1].stdout.splitlines() == ["True True", "Coverage"]
 
 
-def _python_with_numba_cache(code: str, cache: Path) -> subprocess.CompletedProcess:
-    """`python -c code` compiling for real (NUMBA_DISABLE_JIT unset) into the numba cache `cache`."""
+def _python_with_numba_cache(code: str, cache: Path, cwd: Path | None = None) -> subprocess.CompletedProcess:
+    """`python -c code` compiling for real (NUMBA_DISABLE_JIT unset) into the numba cache `cache`; in
+    `cwd`, the package there is the one imported."""
     env = {**os.environ, "NUMBA_CACHE_DIR": str(cache)}
     env.pop("NUMBA_DISABLE_JIT", None)
-    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env)
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env, cwd=cwd)
 
 
 @pytest.mark.slow
@@ -194,16 +197,23 @@ def test_first_start_compiles_in_a_child_process_and_loads_its_cache(tmp_path):
     """Memory (core/api.py `warm_up_in_child`): numba's compiler keeps the memory it used, about 210 MB
     of a node that compiled its step at its first start after an install. The node's warm-up has a
     child process compile the step into an empty numba cache; the node's own process then loads it
-    (a cache hit, no compilation of its own), and a later start loads it without a child."""
+    (a cache hit, no compilation of its own), and a later start loads it without a child. A second
+    tree of the same core (a colcon install space beside its checkout) shares the cache folder, named
+    after the core's hash, but not numba's entries, which are per source path: it compiles its own
+    (it once found a marker of the first tree, said "loaded" and compiled in the node, 400 MB)."""
     code = (
         "from uav_attitude_est.core import api, modes\n"
         "print(api.warm_up_in_child('scalar'))\n"
         "stats = modes.get('scalar').run_batch.stats\n"
         "print(sum(stats.cache_hits.values()), sum(stats.cache_misses.values()))\n"
+        "print(api.__file__)\n"
     )
-    runs = [_python_with_numba_cache(code, tmp_path) for _ in range(2)]
-    assert runs[0].stdout.splitlines() == ["compiled in a child process, loaded from numba's cache", "1 0"]
-    assert runs[1].stdout.splitlines() == ["loaded from numba's cache", "1 0"]
+    cache, tree = tmp_path / "cache", tmp_path / "second_tree"
+    shutil.copytree(Path(api.__file__).parents[1], tree / PACKAGE, ignore=shutil.ignore_patterns("__pycache__"))
+    runs = [_python_with_numba_cache(code, cache, cwd).stdout.splitlines() for cwd in (None, None, tree, tree)]
+    compiled, loaded = "compiled in a child process, loaded from numba's cache", "loaded from numba's cache"
+    assert [run[:2] for run in runs] == [[compiled, "1 0"], [loaded, "1 0"]] * 2
+    assert [Path(run[2]).is_relative_to(tree) for run in runs] == [False, False, True, True]
 
 
 # one run of the scalar step, sample by sample as the node feeds it, and what numba has loaded by then
@@ -269,6 +279,6 @@ def test_the_compiling_child_ends_with_the_node_that_started_it(tmp_path):
 
 def _is_compile_child(proc: Path) -> bool:
     try:
-        return b"compiled_marker" in (proc / "cmdline").read_bytes()
+        return b"the compiling child of api.warm_up_in_child" in (proc / "cmdline").read_bytes()
     except OSError:
         return False

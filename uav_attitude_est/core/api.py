@@ -14,7 +14,6 @@ import os
 import subprocess
 import sys
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -247,18 +246,24 @@ class AttitudeFilter:
         return float(np.trace(cov, axis1=-2, axis2=-1).sum()) if self.initialized else float("nan")
 
 
+def _load_cached_step(f: AttitudeFilter) -> bool:
+    """Load `f`'s step from numba's cache without numba's compiler contexts (jit.load_cached): True if
+    the cache held it for this source tree (numba's entries are per path of the source files)."""
+    return jit.load_cached(f.spec.run_batch, f._state, f._scratch, f._packed, *f._sample, *f._rows)
+
+
 def warm_up(mode: str) -> None:
     """Compile the mode's per-sample step now (or load it from numba's cache), not on the first
     real sample: a node calls this before it subscribes. Seconds the first time on a machine."""
     f = AttitudeFilter(mode)
-    # from the cache without numba's compiler contexts where it is there (jit.load_cached); else
-    # the first update compiles (or loads) as every first call does
-    jit.load_cached(f.spec.run_batch, f._state, f._scratch, f._packed, *f._sample, *f._rows)
+    # from the cache without numba's compiler contexts where it is there; else the first update
+    # compiles (or loads) as every first call does
+    _load_cached_step(f)
     f.update(0.0, (0.0, 0.0, 0.0), (0.0, 0.0, STANDARD_GRAVITY))
     f.update(0.01, (0.0, 0.0, 0.0), (0.0, 0.0, STANDARD_GRAVITY))
 
 
-# the child of warm_up_in_child: compiles the mode's step (numba writes its cache), then marks it. On
+# the child of warm_up_in_child: compiles the mode's step (numba writes its cache). On
 # Linux it ends with its parent (PR_SET_PDEATHSIG): a node stopped while compiling leaves no compiler.
 _COMPILE_CHILD = """
 import ctypes, os, signal, sys
@@ -269,14 +274,8 @@ except (AttributeError, OSError):
 if os.getppid() != int(sys.argv[2]):
     sys.exit("the node that started this compile has exited")
 from uav_attitude_est.core import api
-api.warm_up(sys.argv[1])
-api.compiled_marker(sys.argv[1]).touch()
+api.warm_up(sys.argv[1])  # the compiling child of api.warm_up_in_child
 """
-
-
-def compiled_marker(mode: str) -> Path:
-    """The file that says this numba cache (jit.CACHE_DIR, one per version of the core) holds `mode`'s step."""
-    return jit.CACHE_DIR / f"{mode}.compiled"
 
 
 def warm_up_in_child(mode: str) -> str:
@@ -287,10 +286,20 @@ def warm_up_in_child(mode: str) -> str:
     start after an install kept about 380 MB resident, against about 170 MB after a start that
     loaded the cache (BENCHMARKS.md, "Node start-up"). The child compiles and writes the cache,
     then exits; this process loads it as every later start does, the same machine code (core/jit.py).
-    If the child fails (a cache folder it cannot write, say), this process compiles, as before."""
-    loaded = getattr(modes.get(mode).run_batch, "signatures", None)  # None: NUMBA_DISABLE_JIT
-    how = "already in this process" if loaded else "loaded from numba's cache"
-    if loaded == [] and not compiled_marker(mode).exists():
+    If the child fails (a cache folder it cannot write, say), this process compiles, as before.
+
+    Whether the cache holds the step is asked of numba's cache itself (its index for this source
+    tree), not of a marker per cache folder: numba keeps its entries per path of the source files,
+    so a second tree of the same core (a colcon install space beside its source checkout, another
+    workspace) shares the cache folder but not the entries, and must compile too."""
+    compiled = getattr(modes.get(mode).run_batch, "signatures", None)  # None: NUMBA_DISABLE_JIT
+    if compiled is None:
+        how = "not compiled: NUMBA_DISABLE_JIT is set"
+    elif compiled:
+        how = "already in this process"
+    elif _load_cached_step(AttitudeFilter(mode)):
+        how = "loaded from numba's cache"
+    else:
         argv = [sys.executable, "-c", _COMPILE_CHILD, mode, str(os.getpid())]
         child = subprocess.run(argv, capture_output=True, text=True)
         if child.returncode == 0:
