@@ -161,6 +161,36 @@ def test_numba_finds_blas_without_importing_scipy_linalg_and_scipy_linalg_still_
     assert result.stdout.splitlines() == ["True False", "True [2.0]", "[-1.0, -1.0]"]
 
 
+def test_a_node_loads_message_type_support_without_ros_code_generator_and_it_still_works(tmp_path):
+    """Start-up (nodes/ros_imports.py): the first type support import of a node (rclpy's parameter
+    events) ran rosidl_generator_py's `__init__`, which imports ROS's message code generator and
+    its parser (lark), 0.03-0.04 s of every start. A constructed kf_estimator has loaded its messages'
+    type support (a message it publishes serializes) without them; the generator imports on use."""
+    code = (
+        "import sys\n"
+        "import rclpy\n"
+        f"from {PACKAGE}.nodes import kf_estimator\n"
+        "from rclpy.serialization import serialize_message\n"
+        "from geometry_msgs.msg import QuaternionStamped\n"
+        "kf_estimator.KfEstimator._compile = lambda self, mode: None  # no filter needed here\n"
+        "rclpy.init()\n"
+        "node = kf_estimator.KfEstimator()\n"
+        "print(sorted(m for m in sys.modules if m.startswith(('lark', 'rosidl_generator_py.generate'))))\n"
+        "print(len(serialize_message(QuaternionStamped())))\n"
+        "node.destroy_node()\n"
+        "rclpy.shutdown()\n"
+        "from rosidl_generator_py import generate_py, import_type_support\n"
+        "print(generate_py.__module__, 'lark' in sys.modules, import_type_support.__module__)\n"
+    )
+    env = {**os.environ, "ROS_LOG_DIR": str(tmp_path), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env)
+    assert run.stdout.splitlines() == [
+        "[]",
+        "52",  # CDR: header 4, stamp 8, frame_id "" 5 (length, NUL), padding to 8 bytes 3, quaternion 32
+        "rosidl_generator_py.generate_py_impl True rosidl_generator_py.import_type_support_impl",
+    ]
+
+
 def test_numba_is_imported_without_coverage_unless_a_measurement_runs():
     """Start-up (core/jit.py): numba imports `coverage` whenever it is installed (colcon-core brings
     it), 0.04-0.08 s of every start, only to report compiled lines to a running measurement. A node

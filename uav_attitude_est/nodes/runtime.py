@@ -16,7 +16,10 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.signals import SignalHandlerOptions
 
 from uav_attitude_est.nodes.diagnostics import Status
+from uav_attitude_est.nodes.ros_imports import defer_code_generator
 from uav_attitude_est.nodes.ros_params import StartupError
+
+defer_code_generator()  # before any node loads a message type support (nodes/ros_imports.py)
 
 
 def input_qos(reliability: str, depth: int) -> QoSProfile:
