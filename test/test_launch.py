@@ -44,8 +44,9 @@ def _xml_args(path: Path) -> dict[str, ET.Element]:
 
 
 def test_mode_choices_are_the_modes():
-    assert _python_choices(LAUNCH / "estimator.launch.py")["mode"] == list(modes.names())
-    assert [c.get("value") for c in _xml_args(LAUNCH / "estimator.launch.xml")["mode"]] == list(modes.names())
+    expected = ["", *modes.names()]  # "": the params file's mode
+    assert _python_choices(LAUNCH / "estimator.launch.py")["mode"] == expected
+    assert [c.get("value") for c in _xml_args(LAUNCH / "estimator.launch.xml")["mode"]] == expected
 
 
 @pytest.mark.parametrize("name", ["estimator", "characterizer"])
@@ -192,7 +193,9 @@ def test_estimator_launch_mode_argument_loads_its_config(env, install, probe, ki
 
 @needs_ros2
 @pytest.mark.parametrize("kind", KINDS)
-def test_estimator_launch_takes_a_characterizer_output(env, tmp_path, kind):
+def test_estimator_launch_takes_a_characterizer_output_and_the_mode_argument_over_it(env, tmp_path, kind):
+    """A characterizer's output configures both nodes; `mode:=` wins over a mode the file gives the node
+    by name (for rclpy a file's `kf_estimator:` entry beats launch's `/**` one, whatever their order)."""
     from uav_attitude_est.core.stats import ImuWindowStats
     from uav_attitude_est.nodes.characterization import write_params_file
 
@@ -202,13 +205,35 @@ def test_estimator_launch_takes_a_characterizer_output(env, tmp_path, kind):
         stats.add(stamp_to_seconds(msg.header.stamp.sec, msg.header.stamp.nanosec), (w.x, w.y, w.z), (a.x, a.y, a.z))
     out = write_params_file(tmp_path / "imu.yaml", stats, "flu", 9.80665)
     values = yaml.safe_load(out.read_text())["/**"]["ros__parameters"]
-    launch = _launch(env, f"estimator.launch.{kind}", f"params_file:={out}", "inclinometer:=true")
+    with out.open("a") as f:  # a mode, as `tune` writes it
+        f.write("kf_estimator:\n  ros__parameters:\n    mode: scalar\n")
+    launch = _launch(env, f"estimator.launch.{kind}", f"params_file:={out}", "mode:=augmented", "inclinometer:=true")
     try:
-        launch.wait_for_line("[kf_estimator]: filter ready, mode 'batista'", 120.0)
+        launch.wait_for_line("[kf_estimator]: filter ready, mode 'augmented'", 120.0)
         launch.wait_for_line("[inclinometer]: ready", 60.0)
         out_text = launch.output
         bias = tuple(values["accel_bias"])
-        assert f"accel_bias={bias}" in out_text and f"accel_noise={values['batista']['accel_noise']!r}" in out_text
+        noise = tuple(values["augmented"]["measurement_noise"])
+        assert f"accel_bias={bias}" in out_text and f"measurement_noise={noise!r}" in out_text
         assert f"[inclinometer]: ready: imu_frame 'flu', accel_bias {bias} m/s^2" in out_text
     finally:
         _stopped_cleanly(launch, ["kf_estimator", "inclinometer"])
+
+
+@needs_ros2
+@pytest.mark.parametrize("kind", KINDS)
+def test_estimator_launch_runs_the_mode_of_a_tuned_params_file(env, tmp_path, kind):
+    """Without `mode:=`, the mode a `tune` output names runs, with its parameters (the launch's default
+    mode once overrode it: a file tuned for scalar ran batista)."""
+    from uav_attitude_est.data.params_files import params_yaml
+    from uav_attitude_est.tools.tune import NODE_NAME, params_file_values
+
+    out = tmp_path / "tuned.yaml"  # as `tune --mode scalar` writes it
+    values = params_file_values("scalar", {"measurement_noise": (0.02, 0.03), "imu_frame": "flu"}, {})
+    out.write_text(params_yaml(NODE_NAME, values))
+    launch = _launch(env, f"estimator.launch.{kind}", f"params_file:={out}", "inclinometer:=false")
+    try:
+        launch.wait_for_line("[kf_estimator]: filter ready, mode 'scalar'", 120.0)
+        assert "measurement_noise=(0.02, 0.03)" in launch.output
+    finally:
+        _stopped_cleanly(launch, ["kf_estimator"])
