@@ -25,6 +25,7 @@ from uav_attitude_est.nodes.diagnostics import (
     characterizer_status,
     inclinometer_status,
 )
+from uav_attitude_est.nodes.input_watch import REPEAT_EVERY, SILENT_AFTER, Publisher, SilenceLog, why_silent
 
 
 def _feed(monitor: InputMonitor, arrivals, stamps) -> None:
@@ -304,3 +305,33 @@ def test_kf_estimator_publishing_its_start_up_backlog_warns_until_it_is_done():
     _feed(monitor, 1.0 + np.arange(100) * 0.01, 1001.0 + np.arange(100) * 0.01)
     done = dataclasses.replace(draining, queued=0, backlog_rate=0.0)
     assert diagnostics.status("imu_link", monitor.take(now=2.0), done).level == OK
+
+
+@pytest.mark.core
+def test_a_silent_input_is_logged_after_silent_after_then_every_repeat_and_when_samples_come():
+    log = SilenceLog(start=100.0)
+    t = 100.0 + SILENT_AFTER
+    assert log.check(t - 0.01, None) is None
+    assert log.check(t, None) == ("waiting", SILENT_AFTER)
+    assert log.check(t + REPEAT_EVERY - 0.01, None) is None
+    assert log.check(t + REPEAT_EVERY, None) == ("waiting", SILENT_AFTER + REPEAT_EVERY)
+    assert log.check(t + REPEAT_EVERY + 0.5, 130.0) == ("first", 30.0)  # the silence it ended
+    assert log.check(131.0, 130.9) is None
+    assert log.check(130.9 + SILENT_AFTER, 130.9) == ("stopped", SILENT_AFTER)
+    assert log.check(130.9 + 2 * SILENT_AFTER, 130.9) is None  # once
+    assert log.check(150.0, 149.9) == ("resumed", pytest.approx(19.0))
+    quiet = SilenceLog(start=0.0)  # samples within SILENT_AFTER: nothing to say
+    assert quiet.check(1.0, 0.5) is None and quiet.check(SILENT_AFTER + 0.1, SILENT_AFTER) is None
+
+
+@pytest.mark.core
+def test_why_an_input_is_silent_from_its_publishers():
+    imu, reliable = "sensor_msgs/msg/Imu", True
+    assert "no publisher on it (remap the input" in why_silent([], subscribed_reliable=False)
+    assert why_silent([], False, had_samples=True) == "no publisher on it any more"
+    px4 = [Publisher("px4_msgs/msg/SensorCombined", False)]
+    assert why_silent(px4, False) == f"publisher(s) of px4_msgs/msg/SensorCombined on it, not {imu}"
+    best_effort = [Publisher(imu, not reliable)]
+    assert "offer best effort only and this node subscribes reliable" in why_silent(best_effort, True)
+    assert why_silent(best_effort, False) == f"1 publisher(s) of {imu} on it, nothing received from them"
+    assert why_silent([*best_effort, Publisher(imu, reliable)], True).startswith("2 publisher(s) of")

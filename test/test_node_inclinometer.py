@@ -5,11 +5,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
+from rcl_interfaces.msg import Log
 from rclpy.parameter import Parameter
-from ros_harness import REFERENCE_TOPIC, Harness, imu_messages, write_test_bag
+from rclpy.qos import qos_profile_sensor_data
+from ros_harness import REFERENCE_TOPIC, RELIABLE, Harness, imu_messages, write_test_bag
+from sensor_msgs.msg import Imu
+from std_msgs.msg import String
 
 from uav_attitude_est.core.rotations import inclination_error, roll_pitch_from_quaternion
 from uav_attitude_est.data.bags import read_quaternions
+from uav_attitude_est.nodes import input_watch
 from uav_attitude_est.nodes.inclinometer import Inclinometer
 from uav_attitude_est.nodes.ros_params import StartupError
 
@@ -81,3 +86,40 @@ def test_bad_parameters():
         node.destroy_node()
     finally:
         h.close()
+
+
+def test_a_silent_input_is_logged_with_why(harness, monkeypatch):
+    """No sample: a warning naming the topic and what the graph shows (no publisher; publishers of another
+    type; best-effort ones a reliable subscription cannot take), repeated while it lasts; the first sample
+    logged. Shared by every node (runtime.InputWatch); here on the inclinometer, the quickest to start."""
+    monkeypatch.setattr(input_watch, "SILENT_AFTER", 0.3)  # s: 5 in use
+    monkeypatch.setattr(input_watch, "REPEAT_EVERY", 1.0)  # s: 15 in use
+    topic = "/silent/imu"
+    logged: list[str] = []
+    harness.probe.create_subscription(Log, "/rosout", lambda m: m.name == "inclinometer" and logged.append(m.msg), 100)
+    harness.add(
+        Inclinometer(
+            context=harness.context,
+            cli_args=["--ros-args", "-r", f"imu/data_raw:={topic}"],
+            parameter_overrides=RELIABLE_INPUT,
+        )
+    )
+
+    def logged_line(text: str) -> bool:
+        return harness.spin_until(lambda: any(text in line for line in logged), 10.0)
+
+    assert logged_line(f"no IMU sample on {topic} yet"), logged
+    assert "no publisher on it (remap the input" in logged[-1], logged
+    other = Harness()  # a participant of its own: DDS takes one type per topic in a participant
+    try:
+        other.probe.create_publisher(String, topic, 10)
+        assert logged_line("publisher(s) of std_msgs/msg/String on it, not sensor_msgs/msg/Imu"), logged
+    finally:
+        other.close()
+    best_effort = harness.probe.create_publisher(Imu, topic, qos_profile_sensor_data)
+    assert logged_line("offer best effort only and this node subscribes reliable"), logged
+    best_effort.publish(Imu())  # cannot arrive
+    reliable = harness.probe.create_publisher(Imu, topic, RELIABLE)
+    assert harness.spin_until(lambda: reliable.get_subscription_count() >= 1, 10.0)
+    reliable.publish(Imu())
+    assert logged_line(f"first IMU sample on {topic}, "), logged

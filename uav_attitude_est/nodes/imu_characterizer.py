@@ -28,7 +28,7 @@ from uav_attitude_est.data.topics import IMU_INPUT
 from uav_attitude_est.nodes.characterization import summary, window_status, write_params_file
 from uav_attitude_est.nodes.diagnostics import InputMonitor, Status, WindowFigures, characterizer_status
 from uav_attitude_est.nodes.ros_params import configure
-from uav_attitude_est.nodes.runtime import DiagnosticsPublisher, input_qos, run_node
+from uav_attitude_est.nodes.runtime import DiagnosticsPublisher, InputWatch, input_qos, run_node
 from uav_attitude_est.nodes.specs import ParamSpec, check_all, filter_specs, reliability_specs
 
 NAME = "imu_characterizer"
@@ -85,6 +85,7 @@ class ImuCharacterizer(Node):
         self._hardware_id = ""
         self._subscription = self.create_subscription(Imu, IMU_INPUT, self._on_imu, qos)
         DiagnosticsPublisher(self, self._diagnostics)
+        InputWatch(self, self._subscription, self.input, values["reliability"] == "reliable")
         c = self.config
         self.get_logger().info(
             f"ready: window {c.window_start} .. {c.window_end} s ({c.window_reference}), output {c.output_file}"

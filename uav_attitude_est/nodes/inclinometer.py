@@ -28,7 +28,7 @@ from uav_attitude_est.core.stamps import stamp_to_seconds
 from uav_attitude_est.data.topics import IMU_INPUT, INCLINOMETER_ROLL_PITCH, INCLINOMETER_TILT
 from uav_attitude_est.nodes.diagnostics import InputMonitor, Status, inclinometer_status
 from uav_attitude_est.nodes.ros_params import configure
-from uav_attitude_est.nodes.runtime import DiagnosticsPublisher, input_qos, run_node
+from uav_attitude_est.nodes.runtime import DiagnosticsPublisher, InputWatch, input_qos, run_node
 from uav_attitude_est.nodes.specs import check_all, common_params, filter_specs, frame_id_spec, reliability_specs
 
 NAME = "inclinometer"
@@ -64,6 +64,7 @@ class Inclinometer(Node):
         self._hardware_id = ""
         self._subscription = self.create_subscription(Imu, IMU_INPUT, self._on_imu, qos)
         DiagnosticsPublisher(self, self._diagnostics)
+        InputWatch(self, self._subscription, self.input, values["reliability"] == "reliable")
         c = self.config.calibration
         self.get_logger().info(f"ready: imu_frame {c.imu_frame!r}, accel_bias {c.accel_bias} m/s^2")
 

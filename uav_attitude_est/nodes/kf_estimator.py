@@ -40,7 +40,7 @@ from uav_attitude_est.nodes import cdr
 from uav_attitude_est.nodes.diagnostics import FilterFigures, InputMonitor, KfEstimatorDiagnostics, Status
 from uav_attitude_est.nodes.kf_handler import OUTPUT_TOPICS, SPECS, KfConfig, KfHandler, kf_config
 from uav_attitude_est.nodes.ros_params import configure
-from uav_attitude_est.nodes.runtime import DiagnosticsPublisher, input_qos, run_node
+from uav_attitude_est.nodes.runtime import DiagnosticsPublisher, InputWatch, input_qos, run_node
 
 NAME = "kf_estimator"
 # A reliable publisher overwrites samples a subscriber has not yet acknowledged beyond this depth: 1 s at
@@ -86,6 +86,7 @@ class KfEstimator(Node):
         self._last_input: bytes | None = None  # serialized
         self._diagnostics = KfEstimatorDiagnostics(NAME, self._subscription.topic_name)
         DiagnosticsPublisher(self, self._diagnostics_status)
+        InputWatch(self, self._subscription, self.input, self.config.reliability == "reliable")
         self._compiled = self.create_guard_condition(self._on_compiled)
         self._compile_error: BaseException | None = None
         self._compile_seconds = 0.0

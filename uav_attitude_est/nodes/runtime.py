@@ -1,4 +1,5 @@
-"""What every node shares: `main()` (init, construct, spin, shutdown), the input QoS, /diagnostics."""
+"""What every node shares: `main()` (init, construct, spin, shutdown), the input QoS, /diagnostics, the
+log lines about a silent input."""
 
 from __future__ import annotations
 
@@ -14,8 +15,10 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
+from rclpy.subscription import Subscription
 
-from uav_attitude_est.nodes.diagnostics import Status
+from uav_attitude_est.nodes.diagnostics import InputMonitor, Status
+from uav_attitude_est.nodes.input_watch import Publisher, SilenceLog, why_silent
 from uav_attitude_est.nodes.ros_imports import defer_code_generator
 from uav_attitude_est.nodes.ros_params import StartupError
 
@@ -108,3 +111,42 @@ class DiagnosticsPublisher:
         )
         message.header.stamp = self._node.get_clock().now().to_msg()
         self._publisher.publish(message)
+
+
+WATCH_PERIOD = 1.0  # s between two looks at the input (steady clock)
+
+
+class InputWatch:
+    """Logs about a silent input (nodes/input_watch.py): no sample yet, samples stopped, samples again.
+
+    Looks once every WATCH_PERIOD at `monitor.last_arrival` (nodes.diagnostics.InputMonitor, monotonic);
+    the ROS graph (the topic's publishers, their types and reliability) only when it warns.
+    """
+
+    def __init__(self, node: Node, subscription: Subscription, monitor: InputMonitor, reliable: bool) -> None:
+        self._node = node
+        self._topic = subscription.topic_name
+        self._monitor = monitor
+        self._reliable = reliable
+        self._log = SilenceLog(time.monotonic())
+        node.create_timer(WATCH_PERIOD, self._look, clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def _look(self) -> None:
+        due = self._log.check(time.monotonic(), self._monitor.last_arrival)
+        if due is None:
+            return
+        kind, seconds = due
+        logger = self._node.get_logger()
+        if kind == "first":
+            logger.info(f"first IMU sample on {self._topic}, {seconds:.1f} s after the start")
+            return
+        if kind == "resumed":
+            logger.info(f"IMU samples on {self._topic} again, after {seconds:.1f} s without")
+            return
+        publishers = [
+            Publisher(info.topic_type, info.qos_profile.reliability == ReliabilityPolicy.RELIABLE)
+            for info in self._node.get_publishers_info_by_topic(self._topic)
+        ]
+        when = f"yet, {seconds:.0f} s after the start" if kind == "waiting" else f"for {seconds:.0f} s"
+        why = why_silent(publishers, self._reliable, had_samples=kind == "stopped")
+        logger.warning(f"no IMU sample on {self._topic} {when}: {why}")
