@@ -204,3 +204,15 @@ def test_a_zero_stamp_mid_stream_restarts_the_node_and_the_next_real_stamp_reini
     error = np.degrees(inclination_error(q, rec.reference))
     assert error[501:].max() < 0.5  # from the accelerometer at once, exact on this motion
     assert any("re-initialised" in w for w in handler.warnings(now=0.0))
+
+
+def test_unset_stamps_are_refused_saying_the_stamp_is_zero():
+    # a publisher that leaves header.stamp at 0 (`ros2 topic pub` without `stamp: now`): the first
+    # sample starts the filter, every later one is refused, and the warning says why
+    handler = KfHandler(kf_config({}))
+    for _ in range(3):
+        handler.handle_cdr(_message(0.0, (0.0, 0.0, 0.0), (0.0, 0.0, 9.81)))
+    assert handler.refused == 2 and handler.last_error.endswith("(header.stamp is 0: does the publisher fill it in?)")
+    assert handler.warnings(now=0.0) == [
+        f"2 IMU sample(s) refused so far: {SampleStatus.TIME_NOT_INCREASING.cause}; last: {handler.last_error}"
+    ]

@@ -239,7 +239,10 @@ class KfHandler:
     def count(self, status: SampleStatus, t: float) -> None:
         """Count the sample at `t` (s) by its status, if refused or flagged (FLAGGED)."""
         if status.refused:
-            self._refuse(status.cause, f"IMU sample at t = {t!r} s: {status.cause}")
+            # all-zero stamps: a publisher that does not fill header.stamp (`ros2 topic pub` without
+            # `stamp: now`, a driver): only the first sample is taken
+            unset = " (header.stamp is 0: does the publisher fill it in?)" if t == 0.0 else ""
+            self._refuse(status.cause, f"IMU sample at t = {t!r} s: {status.cause}{unset}")
         elif status in FLAGGED:
             self.flagged_by_cause[status.cause] += 1
             self._noted(status.cause, f"IMU sample at t = {t!r} s")
