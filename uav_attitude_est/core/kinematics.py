@@ -502,14 +502,35 @@ def prepare_inputs(state, scratch, p, t, gyro, accel):
     return status, dt
 
 
+# Below this dt / T, `first_order_weight` takes 1 - exp(-dt / T) by its Taylor series instead of a
+# libm exp call (the usual sample: dt / T is 0.01 at 200 Hz for T = 0.5 s). The series stops at the
+# 9th power: the first term left out is below 1e-18 of the result under 0.05 (0.05^9 / 10!).
+_SMALL_DECAY = 0.05
+# (-1)^k / (k + 1)!, k = 0..8: 1 - exp(-x) = x (1 - x/2 + x^2/6 - ...)
+_DECAY_COEFFICIENTS = tuple((-1.0) ** k / math.factorial(k + 1) for k in range(9))
+
+
+@njit
+def _decay_complement_series(x):
+    """1 - exp(-x) for 0 <= x < _SMALL_DECAY (Taylor to x^9, Horner form)."""
+    c = _DECAY_COEFFICIENTS
+    tail = c[4] + x * (c[5] + x * (c[6] + x * (c[7] + x * c[8])))
+    return x * (c[0] + x * (c[1] + x * (c[2] + x * (c[3] + x * tail))))
+
+
 @inline
 def first_order_weight(kept, dt, time_constant):
     """1 - exp(-dt / time_constant): the weight of a new sample in a first-order low-pass over an
     interval dt (its exact discretization, rate independent). `kept` = (dt, time_constant, weight) of
-    the last call (a state field): a run of equal intervals (an IMU's fixed rate) calls exp once, and
-    the weight is the same number either way."""
+    the last call (a state field): a run of equal intervals (an IMU's fixed rate) computes it once, and
+    the weight is the same number either way. Below _SMALL_DECAY by its series: an IMU whose stamps
+    jitter changes dt at every sample, and three libm exp calls a sample (the accelerometer's
+    low-pass, the disturbance's and the rest detector's) cost more than the rest of a scalar step's
+    correction (issue 9)."""
     if kept[0] != dt or kept[1] != time_constant:
-        kept[0], kept[1], kept[2] = dt, time_constant, 1.0 - math.exp(-dt / time_constant)
+        x = dt / time_constant
+        weight = _decay_complement_series(x) if x < _SMALL_DECAY else -math.expm1(-x)
+        kept[0], kept[1], kept[2] = dt, time_constant, weight
     return kept[2]
 
 
