@@ -438,24 +438,27 @@ NO_START = int(SampleStatus.NO_START)
 
 
 @inline
-def prepare_inputs(state, scratch, p, t, gyro, accel):
+def prepare_inputs(state, scratch, p, t, gyro, accel, accel_mean=True):
     """Check a sample, turn it into calibrated FLU inputs, and return (status, dt): a SampleStatus
     code (status.py, where each is defined) and the interval since the last sample (0 on a start).
 
     Writes into `scratch` the calibrated FLU accelerometer reading at t (also as `a_measured`) and,
-    on an update, the interval's mean gyro rate (`gyro_interval`, see the module docstring) and
-    mean accelerometer reading (trapezoidal); then remembers the sample in `state`. A start
+    on an update, the interval's mean gyro rate (`gyro_interval`, see the module docstring) and, if
+    `accel_mean` (a constant of the caller: a mode that never reads it passes False), the mean
+    accelerometer reading (trapezoidal); then remembers the sample in `state`. A start
     (STARTED, REINITIALISED) also starts the accelerometer low-pass. A saturated gyro reading is
     clipped to +-gyro_range; an implausible accelerometer reading is replaced by the last plausible
     one (`accel_plausible` False), so nothing from it reaches the model; a saturated sample restarts
     the low-pass (it was turned with the clipped rate): from its reading, or from the next plausible
     one (`accel_lowpass.lowpass_accel`). A refused sample (negative status) changes nothing.
     """
-    if not math.isfinite(t):
-        return NOT_FINITE, 0.0
+    # the seven values in one test: x * 0 is 0 when x is finite, NaN when it is infinite or NaN (one
+    # compare and branch instead of seven)
+    zero = t * 0.0
     for i in range(3):
-        if not (math.isfinite(gyro[i]) and math.isfinite(accel[i])):
-            return NOT_FINITE, 0.0
+        zero += gyro[i] * 0.0 + accel[i] * 0.0
+    if not zero == 0.0:
+        return NOT_FINITE, 0.0
     dt = t - state.t_prev
     back_over_gap = -dt > p.max_gap  # a recording looped, or the sample after a corrupt future stamp
     if state.initialized and not dt > 0.0 and not back_over_gap:
@@ -492,7 +495,8 @@ def prepare_inputs(state, scratch, p, t, gyro, accel):
             state.a_lowpass_rate[i] = 0.0
         else:
             w_mean[i] = w_now if p.gyro_ending else 0.5 * (w_prev[i] + w_now)
-            a_mean[i] = 0.5 * (a_prev[i] + a_now[i])
+            if accel_mean:
+                a_mean[i] = 0.5 * (a_prev[i] + a_now[i])
         w_prev[i] = w_now
         a_prev[i] = a_now[i]
     if start:

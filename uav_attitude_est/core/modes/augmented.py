@@ -209,7 +209,7 @@ def _reinitialise(state, p, measured):
 @inline
 def step(state, scratch, p, t, gyro, accel):
     """One sample; returns its SampleStatus code (core/status.py; negative: refused, state unchanged)."""
-    status, dt = km.prepare_inputs(state, scratch, p, t, gyro, accel)
+    status, dt = km.prepare_inputs(state, scratch, p, t, gyro, accel, accel_mean=False)  # (batista's input)
     if status == km.STARTED or status == km.REINITIALISED:
         rest_detection.start_rest_detection(state, scratch)
     if status == km.STARTED:

@@ -192,7 +192,7 @@ def _correct(state, scratch, p, dt, predicted, innovation):
 def step(state, scratch, p, t, gyro, accel):
     """One sample; returns its SampleStatus code (core/status.py; negative: refused, state unchanged).
     A re-initialisation after a gap is a start that keeps the bias (and its variance)."""
-    status, dt = km.prepare_inputs(state, scratch, p, t, gyro, accel)
+    status, dt = km.prepare_inputs(state, scratch, p, t, gyro, accel, accel_mean=False)  # (batista's input)
     if status == km.STARTED or status == km.REINITIALISED:
         rest_detection.start_rest_detection(state, scratch)
         if status == km.STARTED:  # a re-initialisation keeps the bias
