@@ -38,6 +38,7 @@ ACCEL_MIN_G = 0.1
 # sin/cos calls at the usual rates (0.1 rad is 20 rad/s at 200 Hz). The series stop at the 8th
 # power: the first term left out is below 1e-17 of the result under 0.1 rad (0.1^10 / 10!).
 _SMALL_ANGLE = 0.1
+_SMALL_ANGLE_SQUARED = _SMALL_ANGLE * _SMALL_ANGLE
 
 
 # Taylor coefficients in a^2 (k = 0..4) of sin(a)/a, (1 - cos(a))/a^2 and (a - sin(a))/a^3:
@@ -76,13 +77,13 @@ def _sinc3_series(a2):
 @inline
 def _rodrigues_coefficients(rate, dt):
     """u = -rate dt and Rodrigues' sin|u|/|u|, (1 - cos|u|)/|u|^2 (series below _SMALL_ANGLE): exp(S(u))
-    = I + s S(u) + c S(u)^2."""
+    = I + s S(u) + c S(u)^2. The series take |u|^2: no square root unless the angle is large."""
     ux, uy, uz = -rate[0] * dt, -rate[1] * dt, -rate[2] * dt
-    angle = math.sqrt(ux * ux + uy * uy + uz * uz)
-    if angle < _SMALL_ANGLE:
-        a2 = angle * angle
+    a2 = ux * ux + uy * uy + uz * uz
+    if a2 < _SMALL_ANGLE_SQUARED:
         return ux, uy, uz, _sinc_series(a2), _cosc_series(a2)
-    return ux, uy, uz, math.sin(angle) / angle, (1.0 - math.cos(angle)) / (angle * angle)
+    angle = math.sqrt(a2)
+    return ux, uy, uz, math.sin(angle) / angle, (1.0 - math.cos(angle)) / a2
 
 
 @njit
@@ -162,20 +163,21 @@ def flu_roll_pitch(v):
 
 
 # Below this tangent of the angle between two directions, `atan2_near` and `angle_between` take the
-# angle by its series instead of atan2 (the usual case: one sample's turn, a filter's innovation).
-# The series stop at the 17th power: the first term left out is below 1e-17 of the result (0.1^18 / 19).
-_SMALL_TANGENT = 0.1
-# (-1)^k / (2k + 1), k = 1..8: the coefficients of atan's Taylor series after the first
-_ATAN_COEFFICIENTS = tuple((-1.0) ** k / (2 * k + 1) for k in range(1, 9))
+# angle by its series instead of atan2 (the usual case: one sample's turn, a filter's innovation; 0.05
+# is 10 rad/s at 200 Hz). The series stop at the 13th power: the first term left out is below 1e-17 of
+# the result (0.05^14 / 15 = 4e-20).
+_SMALL_TANGENT = 0.05
+# (-1)^k / (2k + 1), k = 1..6: the coefficients of atan's Taylor series after the first
+_ATAN_COEFFICIENTS = tuple((-1.0) ** k / (2 * k + 1) for k in range(1, 7))
 
 
 @njit
 def _atan_series(z):
-    """atan(z) for |z| <= _SMALL_TANGENT (Taylor to z^17, Horner form)."""
+    """atan(z) for |z| <= _SMALL_TANGENT (Taylor to z^13, Horner form)."""
     z2 = z * z
     c = _ATAN_COEFFICIENTS
-    tail = c[4] + z2 * (c[5] + z2 * (c[6] + z2 * c[7]))
-    return z + z * z2 * (c[0] + z2 * (c[1] + z2 * (c[2] + z2 * (c[3] + z2 * tail))))
+    tail = c[3] + z2 * (c[4] + z2 * c[5])
+    return z + z * z2 * (c[0] + z2 * (c[1] + z2 * (c[2] + z2 * tail)))
 
 
 @njit
