@@ -42,6 +42,19 @@ itself. The probe's DDS discovery is in `estimate` but not
 in the node's stages: `published` cannot come before `matched` (the node has no sample before), so a
 start with `matched` after `compiled` is discovery-bound, and its node figure is `woken`.
 
+`--floor N` (a tree with `jit.load_cached`, i.e. this one): instead of the starts above, N separate
+one-thread starts per tree, each doing the pieces of a warm start's CPU one after the other in the
+order the node meets them, and the medians of their main thread's CPU (FLOOR_STAGES): the imports
+of numpy, rclpy, scipy and importlib.metadata (both imported by numba at its import, the first
+for a version check, the second for the entry points it reads when it first compiles), numba's
+other modules, the package; rclpy.init; the type support of the node's messages (its first
+publisher of each type loads it), the module scan of rclpy's first log line (`inspect` maps the
+file of every loaded module to find the caller), the rest of the node's construction; numba's
+runtime (NRT, compiled by LLVM at each start), numpy.ma (numba's typeof of a structured array at
+the step's first call), the implementation modules the cached step's environments name
+(numba.np.arrayobj, numba.cpython.unicode), the rest of the cache load. A piece done ahead of its
+stage is not done again there: the stages add up to the one-thread start's total.
+
 DDS discovery: here the probe often learns of the node only at its own next announcement, 3.5 s
 after the spawn (`matched`); `--probe-announce 0.1` gives the probe's process (not the node's) a
 Fast DDS profile with which it announces itself every 0.1 s, so that the node finds it at once.
@@ -58,6 +71,7 @@ from __future__ import annotations
 import argparse
 import os
 import re
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -307,6 +321,82 @@ node = kf_estimator.KfEstimator()
 stage("node")
 """
 
+# --floor: a warm start's pieces one after the other in one thread (module docstring), each a stage
+FLOOR = """
+import sys, time
+def stage(name):
+    print(name, time.thread_time())
+stage("interpreter")
+import numpy
+stage("numpy")
+import rclpy, rclpy.node, sensor_msgs.msg
+stage("rclpy")
+import scipy
+stage("scipy")
+import importlib.metadata
+stage("importlib.metadata")
+NUMBA_IMPORT
+stage("numba")
+from uav_attitude_est.nodes import kf_estimator
+stage("package")
+rclpy.init()
+stage("rclpy.init")
+from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
+from diagnostic_msgs.msg import DiagnosticArray
+from rcl_interfaces.msg import ParameterEvent
+from type_description_interfaces.srv import GetTypeDescription
+types = (ParameterEvent, GetTypeDescription, sensor_msgs.msg.Imu, QuaternionStamped, Vector3Stamped, DiagnosticArray)
+for message in types:
+    message.__class__.__import_type_support__()
+stage("type support")
+import inspect
+inspect.getmodule(sys._getframe())  # maps every module loaded so far, as rclpy's first log line does
+stage("module scan")
+compile_thread = kf_estimator.KfEstimator._compile
+kf_estimator.KfEstimator._compile = lambda self, mode: None
+node = kf_estimator.KfEstimator()
+stage("node")
+from numba.core.registry import cpu_target
+from numba.core.runtime import rtsys
+rtsys.initialize(cpu_target.target_context)
+stage("NRT")
+import numpy.ma
+stage("numpy.ma")
+import numba.np.arrayobj, numba.cpython.unicode
+stage("environments")
+compile_thread(node, node.config.mode)
+stage("cache load")
+node.destroy_node()
+rclpy.shutdown()
+""".replace("NUMBA_IMPORT", NUMBA_IMPORT)
+FLOOR_STAGES = (
+    "interpreter", "numpy", "rclpy", "scipy", "importlib.metadata", "numba", "package", "rclpy.init",
+    "type support", "module scan", "node", "NRT", "numpy.ma", "environments", "cache load",
+)  # fmt: skip
+
+
+def floor(sources: list[Path], runs: int) -> None:
+    """`--floor`: the medians over `runs` separate starts of each FLOOR stage's main thread CPU, per tree."""
+    print(f"CPU s of a warm start's pieces, one after the other in one thread (FLOOR); median of {runs} starts")
+    print(f"{'source':28s}" + "".join(f"{c[:11]:>12s}" for c in FLOOR_STAGES) + f"{'total':>12s}")
+    for source in sources:
+        with tempfile.TemporaryDirectory(prefix="numba_cache_") as cache:
+            warm = [sys.executable, "-c", "from uav_attitude_est.core import api; api.warm_up_in_child('batista')"]
+            subprocess.run(warm, cwd=source.resolve(), env=_environment(cache), check=True)
+            starts = []
+            for _ in range(runs):
+                argv = [sys.executable, "-c", FLOOR]
+                out = subprocess.run(
+                    argv, cwd=source.resolve(), env=_environment(cache), capture_output=True, text=True
+                )
+                if out.returncode:
+                    raise RuntimeError(out.stderr)
+                stamps = dict(line.rsplit(" ", 1) for line in out.stdout.splitlines())
+                times = [float(stamps[c]) for c in FLOOR_STAGES]
+                starts.append([b - a for a, b in zip([0.0, *times], times, strict=False)] + [times[-1]])
+            medians = [statistics.median(column) for column in zip(*starts, strict=True)]
+            print(f"{str(source)[-28:]:28s}" + "".join(f"{x:12.3f}" for x in medians), flush=True)
+
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -315,6 +405,7 @@ def main() -> None:
     parser.add_argument("--warm-runs", type=int, default=1, help="warm starts per source (default 1)")
     parser.add_argument("--breakdown", action="store_true", help="each start's stages (module docstring)")
     parser.add_argument("--no-pyc", action="store_true", help="keep PYTHONDONTWRITEBYTECODE for the node")
+    parser.add_argument("--floor", type=int, metavar="N", help="N one-thread starts of a warm start's pieces (FLOOR)")
     parser.add_argument(
         "--probe-announce", type=float, metavar="S", help="the probe announces itself every S s (< 1; ANNOUNCE_PROFILE)"
     )
@@ -327,6 +418,9 @@ def main() -> None:
         PROBE_PROFILE = os.environ["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(profile)
         print(f"the probe announces itself every {args.probe_announce:g} s (Fast DDS profile {profile})")
     sources = args.source or [ROOT]
+    if args.floor:
+        floor(sources, args.floor)
+        return
     pyc = "written and used" if WRITE_PYC or not os.environ.get("PYTHONDONTWRITEBYTECODE") else "not written"
     print(f"kf_estimator mode {args.mode}, IMU at {RATE:g} Hz from the spawn; seconds from the spawn; bytecode {pyc}")
     header = f"{'source':28s}{'numba cache':>13s}" + "".join(f"{c:>11s}" for c in COLUMNS)
