@@ -21,8 +21,8 @@ ready ... processing the N sample(s) queued") and from its last /diagnostics sta
 counters and backlog); received per second after the start.
 
 `--output-depth` sets the node's OUTPUT_QOS_DEPTH (its publishers' keep-last depth) and
-`--drain-factor` its DRAIN_FACTOR (the backlog's pace), to study the mechanism. `--direct N`
-measures the reader alone: a writer process publishes N pre-serialized
+`--backlog-speedup` (`--drain-factor`) its `backlog_speedup` parameter (the backlog's pace), to
+study the mechanism. `--direct N` measures the reader alone: a writer process publishes N pre-serialized
 QuaternionStamped on attitude_est at once with keep-last depth `--output-depth` (1000 when not
 given), as the node drained its queue; the reader counts what arrives.
 
@@ -58,8 +58,6 @@ real_warm_up = api.warm_up
 api.warm_up = lambda mode: (time.sleep({hold}), real_warm_up(mode))
 if {depth} > 0:
     kf_estimator.OUTPUT_QOS_DEPTH = {depth}
-if {factor} > 0:
-    kf_estimator.DRAIN_FACTOR = {factor}
 sys.exit(kf_estimator.main(sys.argv))
 """
 
@@ -233,8 +231,10 @@ def run_node(args: argparse.Namespace) -> None:
     topics = TOPICS if args.all_topics else TOPICS[:1]
     node, executor, stamps, arrivals, diagnostics = reader(topics, args.reader_depth, args.reader == "batched")
     start = time.perf_counter()
-    snippet = NODE.format(hold=args.hold, depth=args.output_depth or 0, factor=args.drain_factor or 0)
+    snippet = NODE.format(hold=args.hold, depth=args.output_depth or 0)
     argv = [sys.executable, "-c", snippet, "--ros-args", "-p", "reliability:=reliable", "-p", "qos_depth:=50000"]
+    if args.drain_factor:
+        argv += ["-p", f"backlog_speedup:={float(args.drain_factor)!r}"]
     # from --source: its folder first on sys.path (`python -c` puts the working folder there)
     env = dict(os.environ, RCUTILS_LOGGING_BUFFERED_STREAM="0", PYTHONUNBUFFERED="1")  # its log lines as they come
     if args.source:
@@ -295,7 +295,14 @@ def main() -> None:
     parser.add_argument("--reader-depth", type=int, default=1000, help="the reader's keep-last depth (default 1000)")
     parser.add_argument("--all-topics", action="store_true", help="read the four output topics, as a recorder")
     parser.add_argument("--output-depth", type=int, help="the node's OUTPUT_QOS_DEPTH (default: the node's)")
-    parser.add_argument("--drain-factor", type=float, help="the node's DRAIN_FACTOR (default: the node's)")
+    parser.add_argument(
+        "--backlog-speedup",
+        "--drain-factor",
+        dest="drain_factor",
+        metavar="FACTOR",
+        type=float,
+        help="the node's backlog_speedup parameter (session 7: DRAIN_FACTOR; default: the node's)",
+    )
     parser.add_argument(
         "--reader", choices=("plain", "batched"), default="plain", help="one message per spin_once, or all waiting"
     )

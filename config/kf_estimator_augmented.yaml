@@ -6,6 +6,7 @@ kf_estimator:
     frame_id: world
     yaw_variance: 1000000.0
     time_jump_reset: 1.0
+    backlog_speedup: 2.0
     reliability: best_effort
     qos_depth: 5
     imu_frame: flu

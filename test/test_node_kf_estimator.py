@@ -178,7 +178,8 @@ def test_a_reader_that_keeps_up_gets_every_estimate_of_the_start_up_backlog(bag,
     in the node's executor) gets the estimate of every sample, in order. Published at once, the
     queued estimates overran its history (the node drained its queue in one callback): only the
     last 50 of the backlog arrived. 100 Hz: this executor takes about 500 messages/s on a loaded
-    2-core machine (measured), comfortably above the backlog's pace (DRAIN_FACTOR x 100 Hz)."""
+    2-core machine (measured), above the backlog's pace (backlog_speedup 1.5 x 100 Hz here, the
+    parameter's default 2; at 3, under a load average of 6.6, this reader got 568 and 586 of 600)."""
     import uav_attitude_est.core.api as api
 
     release = threading.Event()
@@ -186,7 +187,8 @@ def test_a_reader_that_keeps_up_gets_every_estimate_of_the_start_up_backlog(bag,
     monkeypatch.setattr(api, "warm_up", lambda mode: (release.wait(30.0), real_warm_up(mode)))
     harness = Harness()  # no listeners of message objects: only this reader
     request.addfinalizer(harness.close)
-    node = harness.add(KfEstimator(context=harness.context, parameter_overrides=RELIABLE_INPUT))
+    speedup = Parameter("backlog_speedup", value=1.5)
+    node = harness.add(KfEstimator(context=harness.context, parameter_overrides=[*RELIABLE_INPUT, speedup]))
     stamps = []  # the serialized stamp (sec, nanosec) of each estimate received
     shallow = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50, reliability=ReliabilityPolicy.RELIABLE)
     harness.probe.create_subscription(
@@ -205,6 +207,9 @@ def test_a_reader_that_keeps_up_gets_every_estimate_of_the_start_up_backlog(bag,
         harness.imu_publisher.publish(msg)
     harness.spin_until(lambda: len(stamps) >= len(messages) and not node._queueing, 20.0)
     assert node.backlog >= held and node.dropped_at_start == 0
+    # the pace: 1.5 x the arrival rate, measured by the node over the held samples (paced at 100 Hz in
+    # this thread; a late spin on a loaded machine stretches one step, not the 3 s span, by more than 10 %)
+    assert 0.9 * 1.5 * rate < node.backlog_rate < 1.1 * 1.5 * rate, node.backlog_rate
     assert len(stamps) == len(messages), f"{len(stamps)} of {len(messages)} estimates; backlog {node.backlog}"
     # every one, in order (CDR of a stamp: 4 bytes of encapsulation, then sec and nanosec)
     assert stamps == [serialize_message(m.header.stamp)[4:12] for m in messages]

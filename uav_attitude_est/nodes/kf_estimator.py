@@ -10,7 +10,7 @@ loaded from numba's cache in a background thread (on the first start after an in
 process compiles it first, so that this process does not keep the compiler's memory:
 `api.warm_up_in_child`). Samples arriving meanwhile are
 queued (up to STARTUP_QUEUE, the oldest dropped and counted beyond) and processed, in order, when
-the filter is ready ("filter ready" is logged): paced, at DRAIN_FACTOR times the rate they arrived
+the filter is ready ("filter ready" is logged): paced, at `backlog_speedup` times the rate they arrived
 at, from a timer, the samples arriving meanwhile queued behind them ("start-up backlog done" is
 logged when the queue is empty; /diagnostics shows the backlog and its rate). Published at once, a
 backlog of seconds overran a reader's keep-last history: a Python subscriber taking about 2000
@@ -50,10 +50,10 @@ OUTPUT_QOS_DEPTH = 1000
 # each); a first start's compile took 12 s idle, 18.8 s on a loaded 2-core machine (BENCHMARKS.md)
 STARTUP_QUEUE = 60000
 MAX_TAKEN_PER_WAIT = 100  # messages handled per executor wake-up beyond the first
-# The start-up backlog's pace: its samples are published at this many times the rate they arrived
-# at (the live ones queued behind them), so a reader that takes that many times the input rate gets
-# every estimate, and the backlog takes 1 / (DRAIN_FACTOR - 1) times as long as it gathered to clear.
-DRAIN_FACTOR = 2.0
+# The start-up backlog's pace is the `backlog_speedup` parameter (2 by default): its samples are
+# published at that many times the rate they arrived at (the live ones queued behind them), so a
+# reader that takes that many times the input rate gets every estimate, and the backlog takes
+# 1 / (backlog_speedup - 1) times as long as it gathered to clear.
 DRAIN_PERIOD = 0.01  # s between two chunks of the backlog (steady clock)
 DRAIN_MAX_CHUNK = 200  # samples per chunk at most (about 10 ms of the executor): input and services go on
 
@@ -128,7 +128,8 @@ class KfEstimator(Node):
         arrived = self.backlog + self.dropped_at_start
         span = 0.0 if self._first_queued_at is None else self._last_queued_at - self._first_queued_at
         # arrivals 1 .. n-1 spread over the span; all at once (or one sample): in chunks as fast as they go
-        self.backlog_rate = DRAIN_FACTOR * (arrived - 1) / span if span > 0 else math.inf
+        speedup = self.config.backlog_speedup  # read at start-up
+        self.backlog_rate = speedup * (arrived - 1) / span if span > 0 and math.isfinite(speedup) else math.inf
         pace = f", at {self.backlog_rate:.0f} Hz" if math.isfinite(self.backlog_rate) else ", at once"
         pace = pace if self.backlog else ""
         self.get_logger().info(

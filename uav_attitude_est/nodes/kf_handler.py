@@ -66,6 +66,16 @@ NODE_SPECS: list[ParamSpec] = [
         "which re-initialises the attitude)",
         Rule("s", minimum=0.0, exclusive_minimum=True, finite=False),
     ),
+    ParamSpec(
+        "backlog_speedup",
+        2.0,
+        "the start-up backlog (the samples queued while the filter compiles) is published at this many "
+        "times the rate it arrived at, the samples arriving meanwhile queued behind it: a reader that takes "
+        "this many times the input rate gets every estimate, and the backlog clears in 1 / (this - 1) times "
+        "as long as it gathered (live estimates stay that late until then). inf: at once",
+        Rule(minimum=1.0, exclusive_minimum=True, finite=False),
+        read_only=True,
+    ),
     *reliability_specs(),
 ]
 
@@ -81,6 +91,7 @@ class KfConfig:
     frame_id: str
     yaw_variance: float
     time_jump_reset: float
+    backlog_speedup: float  # the start-up backlog's pace, times its arrival rate (kf_estimator only)
     reliability: str
     qos_depth: int
 
@@ -94,6 +105,7 @@ def kf_config(values: Mapping[str, Any]) -> KfConfig:
         frame_id=checked["frame_id"],
         yaw_variance=checked["yaw_variance"],
         time_jump_reset=checked["time_jump_reset"],
+        backlog_speedup=checked["backlog_speedup"],
         reliability=checked["reliability"],
         qos_depth=checked["qos_depth"],
     )
