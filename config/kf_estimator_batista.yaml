@@ -28,6 +28,7 @@ kf_estimator:
       initial_bias_variance: 0.1
       accel_disturbance_scale: 2.0
       bias_disturbance_scale: 2.0
+      bias_rate_hold: 0.5
       accel_disturbance_time: 0.5
       rest_bias_noise: 0.001
       rest_gyro_threshold: 0.03490658503988659

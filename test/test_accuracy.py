@@ -80,6 +80,44 @@ def yawing_tilted_body_translating(rate: float, frequency: float = 1.0, amplitud
     return t, np.vstack([mean_rate[:1], mean_rate]), accel, attitude.as_quat()
 
 
+def _bundled_broad_trial():
+    from pathlib import Path
+
+    from uav_attitude_est.data.bags import read_imu
+
+    return read_imu(Path(__file__).resolve().parents[1] / "bags" / "broad_01_undisturbed_slow_rotation_A")
+
+
+def test_batista_started_in_motion_holds_its_bias_until_the_first_rest():
+    # bias_rate_hold (batista._bias_hold): until the first rest the bias is learnt at 1 / (1 + |w|^2 /
+    # w_h^2) of its rate. The bundled BROAD trial (slow rotation, 100-120 deg/s) cut at a third starts
+    # in motion; the trial's bias is what the whole recording's filter ends with, at rest. Over the
+    # first 60 s the bias error was at most 7.35 deg/s without the hold (mean 1.26) and 1.08 with it
+    # (mean 0.62, 0.49 of the unheld): asserted with margin, below 2 deg/s and 0.6 of the unheld mean.
+    imu = _bundled_broad_trial()
+    t, gyro, accel = imu.t, imu.gyro, imu.accel
+    truth = estimate(t, gyro, accel, mode="batista").gyro_bias[-1]
+    start = int(np.searchsorted(t - t[0], (t[-1] - t[0]) / 3.0))
+    first_minute = t[start:] - t[start] < 60.0
+    errors = {}
+    for hold in (0.5, 0.0):
+        bias = estimate(t[start:], gyro[start:], accel[start:], mode="batista", bias_rate_hold=hold).gyro_bias
+        errors[hold] = np.degrees(np.linalg.norm(bias - truth, axis=1))[first_minute]
+    assert errors[0.0].max() > 5.0  # the case: without the hold the bias goes wrong
+    assert errors[0.5].max() < 2.0
+    assert errors[0.5].mean() < 0.6 * errors[0.0].mean()
+
+
+def test_batista_bias_rate_hold_leaves_a_start_at_rest_as_it_was():
+    # The same trial as recorded starts with a rest: the hold acts only until that rest is detected
+    # (0.5 s), while |w| is the bias, 0.008 rad/s (a factor 1 - 3e-4): measured 3.6e-8 apart at most
+    # in the quaternion, asserted below 1e-6; the trial's own error is the one in BENCHMARKS.md.
+    imu = _bundled_broad_trial()
+    held = estimate(imu.t, imu.gyro, imu.accel, mode="batista").quaternion
+    unheld = estimate(imu.t, imu.gyro, imu.accel, mode="batista", bias_rate_hold=0.0).quaternion
+    assert np.abs(held - unheld).max() < 1e-6
+
+
 @pytest.mark.parametrize("rate", [100.0, 1000.0])
 @pytest.mark.parametrize("order", [1, 2])
 def test_the_accelerometer_lowpass_attenuates_a_translation_as_its_transfer_function_while_turning(order, rate):

@@ -25,6 +25,9 @@ accelerometer reading, kinematics.py):
   `accel_disturbance_scale` s; 0 keeps Theta fixed, as in the seed). The bias rows of the gain, and
   the bias random walk, are scaled by 1 / (1 + D / s_b^2) (`bias_disturbance_scale` s_b, `_bias_hold`:
   a partial update, so that a sustained linear acceleration is not learnt as a gyro bias; 0: off).
+  Until the first rest they are also scaled by 1 / (1 + |w|^2 / w_h^2) (`bias_rate_hold` w_h, w the
+  bias-corrected rate; 0: off): before the gyro has measured its bias at rest it is learnt in motion
+  only, where the rate-proportional errors and sustained linear accelerations look like a bias.
 - at rest (`rest_detection.rest_detected`) a second measurement: the gyro reading w = x2 + noise,
   C = [0, I3], variance `rest_bias_noise` / dt (the zero angular rate update, `_rest_correct`).
 All are computed by 3x3 blocks: the bias rows of F are [0, I] and C = [I, 0] or [0, I], so no product
@@ -78,6 +81,13 @@ from uav_attitude_est.core.params import (
 # px4 0.1351 -> 0.1275 deg: their short rests measure the bias too; BROAD 0.5366 and justa 3.2900 as
 # before, the hover unchanged at 0.80 deg: it never rests).
 REST_TIME = 0.5
+# bias_rate_hold 0.5 rad/s (session 8): a filter started in motion (a node started in flight; the
+# development recordings cut at a third, benchmarks/proxies.py) learnt the bias from its 18 deg/s prior
+# up to 4 deg/s wrong; until the first rest, learning it at half its rate at 0.5 rad/s takes BROAD / dfjimu
+# / justa started a third in from 2.32 / 1.27 / 1.07 to 1.34 / 0.93 / 0.94 x VQF's error. The recordings
+# as they are start at rest (justa does not: 4.3606 -> 4.3169 deg, the others unchanged); the hover error
+# 0.80 -> 0.84 deg (yawing at 0.2 rad/s, it never rests). `batista_grid.py --grid bias_rate_hold=...`.
+BIAS_RATE_HOLD = 0.5
 
 
 @dataclass(frozen=True)
@@ -116,6 +126,15 @@ class BatistaParams(CommonParams):
         "gyro bias (a partial update, Brink 2017). 0: the full Kalman gain (the seed's filter)",
         minimum=0.0,
     )
+    bias_rate_hold: float = spec(
+        BIAS_RATE_HOLD,
+        "rad/s",
+        "until the first rest: the bias's share of the accelerometer correction and of its random walk also "
+        "times 1 / (1 + |w|^2 / this^2), w the bias-corrected rate: the rate at which a bias not yet measured "
+        "at rest is learnt in motion at half its rate (the gyro's rate-proportional errors and sustained "
+        "linear accelerations look like a bias there). 0: off (the seed's filter)",
+        minimum=0.0,
+    )
     accel_disturbance_time: float = accel_disturbance_time()
     rest_bias_noise: float = rest_bias_noise()
     rest_gyro_threshold: float = rest_gyro_threshold()
@@ -133,6 +152,7 @@ STATE = km.record_dtype(
         # series of the small angle between the two directions, not by two atan2 calls
         ("angles", np.float64, 2),  # rad, FLU roll and pitch of `angles_of`
         ("angles_of", np.float64, 4),  # the x1 they belong to (m/s^2) and its |(x1_y, x1_z)|
+        ("rested", np.bool_),  # a rest has been detected since the start: the bias measured (bias_rate_hold)
         ("angles_turns", np.int64),  # how many times in a row they were taken from the last
     ],
 )
@@ -166,6 +186,7 @@ PARAMS = km.record_dtype(
         ("initial_bias_variance", np.float64),
         ("accel_disturbance_scale", np.float64),
         ("bias_disturbance_scale", np.float64),
+        ("bias_rate_hold", np.float64),
         ("accel_disturbance_time", np.float64),
         ("rest_bias_noise", np.float64),
         ("rest_gyro_threshold", np.float64),
@@ -210,6 +231,7 @@ def _start(state, scratch, p):
     """The first sample: x1 the accelerometer reading, x2 the `gyro_bias` parameter, covariance P(0)."""
     state.gravity[:] = scratch.a_now
     state.bias[:] = p.gyro_bias
+    state.rested = False
     state.cov[:, :] = 0.0
     for i in range(3):
         state.cov[i, i], state.cov[3 + i, 3 + i] = p.initial_gravity_variance, p.initial_bias_variance
@@ -229,10 +251,11 @@ def _transition(scratch, dt, y):
 
 
 @inline
-def _bias_hold(state, p):
+def _bias_hold(state, scratch, p):
     """The bias's share 1 / (1 + D / s_b^2) of the accelerometer correction and of its random walk
     (`bias_disturbance_scale` s_b; 1 when s_b = 0), D the power of the linear accelerations as last
-    measured (`accel_lowpass.measure_disturbance`).
+    measured (`accel_lowpass.measure_disturbance`); until the first rest also times
+    1 / (1 + |w|^2 / w_h^2) (`bias_rate_hold` w_h, 0: not; w = `scratch.rate`, the bias-corrected rate).
 
     A sustained linear acceleration that the accelerometer's low-pass does not remove (a slow
     translation, a centripetal acceleration while turning) tilts the measured gravity for seconds;
@@ -246,10 +269,21 @@ def _bias_hold(state, p):
     (measured with a first version that scaled the gain alone, s_b = 1 m/s^2: BROAD's slow translation
     0.318 -> 0.347 deg; gain and walk together 0.283; BENCHMARKS.md, session 6, and
     benchmarks/bias_hold.py)."""
+    hold = 1.0
+    if p.bias_rate_hold > 0.0 and not state.rested:
+        # Before the gyro has measured its bias at rest, the bias is learnt from the turning of the
+        # measured gravity alone. While the body turns fast, the gyro's rate-proportional errors (scale
+        # factor, misalignment: modelled as white noise by scale_factor_noise, but over a sustained turn
+        # they are as constant as a bias) and the centripetal and sustained linear accelerations turn it
+        # too, and the wide prior (initial_bias_variance) takes them for a bias in seconds. Measured on
+        # the development recordings started a third in (benchmarks/proxies.py `cut`): up to 4 deg/s
+        # wrong, a minute to come back (BENCHMARKS.md, "Session 8: held-out proxies").
+        w = scratch.rate
+        hold = 1.0 / (1.0 + (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]) / (p.bias_rate_hold * p.bias_rate_hold))
     scale = p.bias_disturbance_scale
     if scale <= 0.0:
-        return 1.0
-    return 1.0 / (1.0 + state.disturbance / (scale * scale))
+        return hold
+    return hold / (1.0 + state.disturbance / (scale * scale))
 
 
 @njit
@@ -277,7 +311,7 @@ def _predict(state, scratch, p, dt):
             fp_gg[i, j], fp_gb[i, j] = a_ij, b_ij
     rate = scratch.rate  # the gyro's rate-proportional errors: Sigma_g + scale_factor_noise |w|^2
     sigma_g = p.gravity_process_noise + p.scale_factor_noise * (rate[0] ** 2 + rate[1] ** 2 + rate[2] ** 2)
-    sigma_b, half_dt = p.bias_process_noise * _bias_hold(state, p), 0.5 * dt
+    sigma_b, half_dt = p.bias_process_noise * _bias_hold(state, scratch, p), 0.5 * dt
     for i in range(3):
         for j in range(i, 3):
             total, noise = 0.0, 2.0 * sigma_g if i == j else 0.0
@@ -339,7 +373,7 @@ def _correct(state, scratch, p, dt):
         accel_lowpass.measure_disturbance(state, p, dt, scratch.a_now, state.gravity, 1.0)
     variance = p.accel_noise * accel_lowpass.disturbance_factor(state, p, dt, scratch.a_now, state.gravity, 1.0) / dt
     y, g = scratch.a_measured, state.gravity
-    _update(state, scratch, 0, y[0] - g[0], y[1] - g[1], y[2] - g[2], variance, _bias_hold(state, p))
+    _update(state, scratch, 0, y[0] - g[0], y[1] - g[1], y[2] - g[2], variance, _bias_hold(state, scratch, p))
 
 
 @inline
@@ -349,6 +383,7 @@ def _rest_correct(state, scratch, p, dt):
     Principles of GNSS, Inertial, and Multisensor Integrated Navigation Systems, 2nd ed. 2013,
     sec. 15.3.3)."""
     w, b = scratch.w_mean, state.bias
+    state.rested = True
     _update(state, scratch, 3, w[0] - b[0], w[1] - b[1], w[2] - b[2], p.rest_bias_noise / dt, 1.0)
 
 
@@ -508,5 +543,6 @@ SPEC = ModeSpec(
         ("initial_bias_variance", 1e-4),
         ("accel_disturbance_scale", 0.0),
         ("bias_disturbance_scale", 0.0),
+        ("bias_rate_hold", 0.0),
     ),
 )
