@@ -5,7 +5,10 @@ Each setting of a grid (a product of parameter values, the others at the mode's 
 by its mean RMS inclination error per dataset (as benchmarks/accuracy.py) and its ratio to causal
 VQF's in the same run. The rule: among the eligible settings (a mode's own condition, e.g. batista's
 hover goal), the one whose worst ratio to VQF over the datasets is the lowest (the goal: below VQF
-on every dataset). The same rule applied to all datasets but one, reported on it (leave one dataset
+on every dataset). Worst ratios within TIE (0.001) of the lowest are a tie, broken by the mean ratio
+over the datasets: a worst ratio lower by under 0.1 % is no reason to be worse elsewhere (session 7's
+modes_grid run: augmented's rest_time 1.5 s won on BROAD's ratio, 0.9981 against 0.9986, with dfjimu
+at 0.983 against 0.928 x VQF). The same rule applied to all datasets but one, reported on it (leave one dataset
 out), and to BROAD without one trial (leave one trial type out) estimates how the choice carries
 over to recordings it was not made on.
 """
@@ -72,13 +75,22 @@ def run_grid(
     return rows
 
 
-def worst_ratio(row: Row, vqf: Errors, datasets: list[str], trials: list[str] | None = None) -> float:
-    """The largest ratio to VQF of the mean error over `datasets` (BROAD on `trials` only, if given)."""
-    ratios = []
+# worst ratios within this of the lowest are a tie, broken by the mean ratio (module docstring)
+TIE = 0.001
+
+
+def ratios(row: Row, vqf: Errors, datasets: list[str], trials: list[str] | None = None) -> list[float]:
+    """The ratio to VQF of the mean error on each of `datasets` (BROAD on `trials` only, if given)."""
+    out = []
     for d in datasets:
         names = trials if d == "broad" and trials is not None else list(row["errors"][d])
-        ratios.append(np.mean([row["errors"][d][n] for n in names]) / np.mean([vqf[d][n] for n in names]))
-    return float(max(ratios))
+        out.append(float(np.mean([row["errors"][d][n] for n in names]) / np.mean([vqf[d][n] for n in names])))
+    return out
+
+
+def worst_ratio(row: Row, vqf: Errors, datasets: list[str], trials: list[str] | None = None) -> float:
+    """The largest ratio to VQF of the mean error over `datasets` (BROAD on `trials` only, if given)."""
+    return max(ratios(row, vqf, datasets, trials))
 
 
 def choose(
@@ -88,8 +100,12 @@ def choose(
     trials: list[str] | None = None,
     eligible: Callable[[Row], bool] = lambda row: True,
 ) -> Row:
-    """The setting the rule picks on `datasets` (BROAD on `trials` only, if given)."""
-    return min((r for r in rows if eligible(r)), key=lambda r: worst_ratio(r, vqf, datasets, trials))
+    """The setting the rule picks on `datasets` (BROAD on `trials` only, if given): the lowest worst
+    ratio to VQF, a tie within TIE broken by the lowest mean ratio."""
+    candidates = [r for r in rows if eligible(r)]
+    lowest = min(worst_ratio(r, vqf, datasets, trials) for r in candidates)
+    tied = [r for r in candidates if worst_ratio(r, vqf, datasets, trials) <= lowest + TIE]
+    return min(tied, key=lambda r: float(np.mean(ratios(r, vqf, datasets, trials))))
 
 
 def print_choices(

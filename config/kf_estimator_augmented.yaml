@@ -30,6 +30,6 @@ kf_estimator:
       rest_bias_noise: 0.001
       rest_gyro_threshold: 0.03490658503988659
       rest_accel_threshold: 0.5
-      rest_time: 1.5
+      rest_time: 0.5
       bias_process_noise: [1.0e-09, 1.0e-09]
       initial_bias_variance: 0.0001

@@ -70,8 +70,9 @@ class AugmentedParams(scalar.ScalarParams):
     # Rest detection (scalar's fields, issue 8, session 5): what it buys is the z bias, which nothing else
     # here measures (BROAD's trials start at rest with a z bias of about 0.5 deg/s: its mean error 0.632
     # -> 0.588 deg); the x and y biases are learnt from the accelerometer at rest already (within 0.03
-    # deg/s). initial_rest_bias_variance is z's prior.
-    rest_time: float = rest_time(1.5)
+    # deg/s). initial_rest_bias_variance is z's prior. rest_time 0.5 s (session 8: modes_grid.py's rule
+    # with its tie-break, BROAD's worst ratio 0.9986 against 1.5 s's 0.9981; dfjimu 1.8127 -> 1.7115 deg).
+    rest_time: float = rest_time(0.5)
 
 
 STATE = km.record_dtype(
