@@ -182,7 +182,7 @@ def test_the_gyro_bias_is_measured_at_rest_on_every_axis(mode, bias_deg):
 
 
 # measured (seeds 0, 1) error with the default / with scale_factor_noise 0, and the bound on their ratio
-SCALE_FACTOR_BOUNDS = {"scalar": 0.99, "augmented": 0.95, "batista": 0.75}
+SCALE_FACTOR_BOUNDS = {"scalar": 0.99, "augmented": 0.95, "batista": 0.9}
 
 
 @pytest.mark.parametrize("mode", MODES)
@@ -190,9 +190,11 @@ def test_the_filters_trust_the_gyro_less_in_fast_turns_with_a_scale_factor_error
     # scale_factor_noise: the angles' (gravity's) process noise grows with |w|^2. A gyro with 1.5-2 %
     # scale-factor and 0.3-0.6 % misalignment errors, turning at up to 84 deg/s (rotating_body speed 3)
     # with quiet sensors; error from 10 s on, seeds 0 and 1, against the same filter with it off:
-    # batista 0.82-0.84 deg against 1.32-1.36 (its fixed Sigma_g is small, 1e-4, the rate term does the
-    # work); augmented 0.83-0.85 against 0.92-0.94; scalar 0.75-0.76 against 0.77-0.78 (ratios 0.62, 0.90,
-    # 0.98). Bounds: SCALE_FACTOR_BOUNDS, each above its measured ratios and below 1.
+    # batista 0.75-0.76 deg against 0.875-0.90 (it never rests here, so bias_rate_hold keeps the rate
+    # errors out of its bias as well; with that off 0.82-0.84 against 1.32-1.36: its fixed Sigma_g is
+    # small, 1e-4, the rate term does the work); augmented 0.83-0.85 against 0.92-0.94; scalar 0.75-0.76
+    # against 0.77-0.78 (ratios 0.85, 0.62 without the hold, 0.90, 0.98). Bounds: SCALE_FACTOR_BOUNDS and
+    # 0.75 for batista without the hold, each above its measured ratios and below 1.
     error_matrix = np.array([[0.02, 0.005, -0.004], [-0.003, -0.015, 0.006], [0.004, -0.005, 0.01]])
     for seed in (0, 1):
         rng = np.random.default_rng(seed)
@@ -204,8 +206,15 @@ def test_the_filters_trust_the_gyro_less_in_fast_turns_with_a_scale_factor_error
                 inclination_error(estimate(rec.t, gyro, accel, mode=mode, **v).quaternion, rec.reference), rec.t >= 10.0
             )
             for v in ({}, {"scale_factor_noise": 0.0})
+            + (
+                ({"bias_rate_hold": 0.0}, {"bias_rate_hold": 0.0, "scale_factor_noise": 0.0})
+                if mode == "batista"
+                else ()
+            )
         ]
         assert errors[0] < SCALE_FACTOR_BOUNDS[mode] * errors[1], errors
+        if mode == "batista":
+            assert errors[2] < 0.75 * errors[3], errors
 
 
 @pytest.mark.parametrize("mode", MODES)
