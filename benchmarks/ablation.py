@@ -14,6 +14,7 @@ on, the package defaults (every choice on), and the defaults with one choice off
   (its fixed part stays the default's);
 - `rest_bias_noise` (batista): rest detection and the zero angular rate update against none;
 - `bias_disturbance_scale` (batista): the gyro bias held under linear acceleration against the full gain;
+- `bias_rate_hold` (batista): the gyro bias held in fast turns until the first rest against the full gain;
 - noise defaults: the mode's new noise and initial-bias values against its former ones.
 """
 
@@ -38,6 +39,7 @@ PARAMETER_CHOICES = (
     "scale_factor_noise",
     "rest_bias_noise",
     "bias_disturbance_scale",
+    "bias_rate_hold",
 )
 
 
