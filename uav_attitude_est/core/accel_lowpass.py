@@ -33,7 +33,10 @@ def disturbance_factor(state, p, dt, accel, direction, magnitude):
     scale = p.accel_disturbance_scale
     if scale <= 0.0:
         return 1.0
-    return 1.0 + measure_disturbance(state, p, dt, accel, direction, magnitude) / (scale * scale)
+    # times 1/s^2, not divided by s^2: the division then depends on the parameter alone, off the chain from the
+    # predicted 'up' to the gain (a multiplication on it instead of a division: issue 9)
+    inverse = 1.0 / (scale * scale)
+    return 1.0 + measure_disturbance(state, p, dt, accel, direction, magnitude) * inverse
 
 
 @inline

@@ -144,7 +144,7 @@ def _predict(state, scratch, p, dt):
     for axis in range(2):
         c = state.cov[axis]
         q_angle, q_bias = p.angle_process_noise[axis] + extra, p.bias_process_noise[axis]
-        p00 = c[0, 0] - 2.0 * dt * c[0, 1] + dt * dt * c[1, 1] + q_angle * dt + q_bias * dt**3 / 3.0
+        p00 = c[0, 0] - 2.0 * dt * c[0, 1] + dt * dt * c[1, 1] + q_angle * dt + q_bias * dt**3 * (1.0 / 3.0)
         p01 = c[0, 1] - dt * c[1, 1] - q_bias * dt * dt / 2.0
         p11 = c[1, 1] + q_bias * dt
         c[0, 0], c[0, 1], c[1, 0], c[1, 1] = p00, p01, p01, p11
