@@ -49,8 +49,10 @@ def _stagings(folder: Path) -> list[Path]:
     return [p for p in folder.iterdir() if STAGING_MARK in p.name]
 
 
-def _wait_for_data(folder: Path, name: str, timeout: float = 120.0) -> Path:
-    """The staging mcap of `name` once it holds more than its header (a chunk was written)."""
+def _wait_for_data(folder: Path, name: str, timeout: float = 300.0) -> Path:
+    """The staging mcap of `name` once it holds more than its header (a chunk was written). The wait
+    covers a replay that compiles its filter first: 35-50 s on an idle 2-core machine, and it timed
+    out at 120 s once under a load average of 6 (session 8)."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         for staging in _stagings(folder):
