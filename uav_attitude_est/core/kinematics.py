@@ -204,7 +204,9 @@ def angle_between(y, x, angle0, y0, x0):
 @inline
 def flu_roll_pitch_near(v, roll_pitch, trig):
     """`flu_roll_pitch(v)` (roll wrapped, pitch in [-pi/2, pi/2]), knowing the angles `roll_pitch` of
-    a nearby direction and `trig` = (sin, cos) of its roll, then of its pitch (`atan2_near`)."""
+    a nearby direction and `trig` = (sin, cos) of its roll, then of its pitch, or any multiples of
+    them (`atan2_near`: batista passes its last x1's (y, z) and (-x, |(y, z)|)). Scalar, augmented and
+    batista take their predicted or kept angles by it."""
     sin_roll, cos_roll, sin_pitch, cos_pitch = trig
     roll = atan2_near(v[1], v[2], roll_pitch[0], sin_roll, cos_roll)
     pitch = atan2_near(-v[0], math.sqrt(v[1] * v[1] + v[2] * v[2]), roll_pitch[1], sin_pitch, cos_pitch)

@@ -409,14 +409,13 @@ def _keep_angles(state):
     g, kept, angles = state.gravity, state.angles_of, state.angles
     gx, gy, gz = g[0], g[1], g[2]
     h = math.sqrt(gy * gy + gz * gz)
-    if state.angles_turns < _ANGLE_TURNS:
-        roll = km.atan2_near(gy, gz, angles[0], kept[1], kept[2])
-        pitch = km.atan2_near(-gx, h, angles[1], -kept[0], kept[3])
+    if state.angles_turns < _ANGLE_TURNS:  # the last x1's roll and pitch directions: (y, z), (-x, |(y, z)|)
+        angles[0], angles[1] = km.flu_roll_pitch_near(g, angles, (kept[1], kept[2], -kept[0], kept[3]))
         state.angles_turns += 1
     else:
         roll, pitch = math.atan2(gy, gz), math.atan2(-gx, h)
+        angles[0], angles[1] = km.wrap_angle(roll), min(max(pitch, -0.5 * math.pi), 0.5 * math.pi)
         state.angles_turns = 0
-    angles[0], angles[1] = km.wrap_angle(roll), min(max(pitch, -0.5 * math.pi), 0.5 * math.pi)
     kept[0], kept[1], kept[2], kept[3] = gx, gy, gz, h
 
 
