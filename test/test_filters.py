@@ -294,3 +294,46 @@ def test_a_given_initial_state_replaces_the_first_accelerometer_sample(mode, fra
     # started 0.5 rad off, the filter still converges to the truth
     truth_roll, _ = roll_pitch_from_quaternion(rec.reference)  # FLU roll: the same in FRD
     assert abs(batch.roll[-1] - truth_roll[-1]) < abs(0.5 - truth_roll[0])
+
+
+# every mode on the first 2 s of a real recording, causal and smoothed, printed at full precision
+_PLAIN_PYTHON_RUN = """
+import sys
+import numpy as np
+from uav_attitude_est import MODES, estimate
+from uav_attitude_est.data.bags import read_imu
+imu = read_imu(sys.argv[1])
+n = 600
+for mode in MODES:
+    for smooth in (False, True):
+        r = estimate(imu.t[:n], imu.gyro[:n], imu.accel[:n], mode=mode, smooth=smooth)
+        print(" ".join(repr(float(v)) for v in (*r.roll[-3:], *r.pitch[-3:], *r.gyro_bias[-1])))
+"""
+
+
+@pytest.mark.slow
+def test_numba_disable_jit_runs_the_same_filters_as_plain_python():
+    """jit.py promises NUMBA_DISABLE_JIT=1 for debugging: every mode, causal and smoothed, then runs as
+    plain Python (the state records read as np.record, jit.record) and gives the compiled estimates
+    to rounding. It raised AttributeError ('numpy.void' has no attribute 't_prev') before. 1e-11: the
+    compiled code fuses multiply-adds (`contract`), plain Python rounds each product; over 1500 samples
+    of the bundled BROAD trial they differed by 1.9e-14 at most (rad, rad/s), over these 600 less."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from uav_attitude_est.data.bags import read_imu
+
+    bag = Path(__file__).resolve().parents[1] / "bags" / "broad_01_undisturbed_slow_rotation_A"
+    env = {**os.environ, "NUMBA_DISABLE_JIT": "1"}
+    run = subprocess.run([sys.executable, "-c", _PLAIN_PYTHON_RUN, str(bag)], capture_output=True, text=True, env=env)
+    assert run.returncode == 0, run.stderr
+    plain = np.array([[float(v) for v in line.split()] for line in run.stdout.splitlines()])
+    imu, n = read_imu(bag), 600
+    compiled = []
+    for mode in MODES:
+        for smooth in (False, True):
+            r = estimate(imu.t[:n], imu.gyro[:n], imu.accel[:n], mode=mode, smooth=smooth)
+            compiled.append([*r.roll[-3:], *r.pitch[-3:], *r.gyro_bias[-1]])
+    np.testing.assert_allclose(plain, np.array(compiled), rtol=0, atol=1e-11)

@@ -81,8 +81,8 @@ class AttitudeFilter:
         self.mode = mode
         self.params = params if params is not None else self.spec.params()
         self._packed = self._pack(self.params)
-        self._state = np.zeros(1, self.spec.state_dtype)
-        self._scratch = np.zeros(1, self.spec.scratch_dtype)
+        self._state = jit.record(self.spec.state_dtype)
+        self._scratch = jit.record(self.spec.scratch_dtype)
         # one sample's inputs and outputs as rows of run_batch's arrays (the module docstring)
         self._sample = (np.zeros(1), np.zeros((1, 3)), np.zeros((1, 3)))
         self._rows = (np.full((1, 2), np.nan), np.full((1, 4), np.nan), np.full((1, 3), np.nan))

@@ -53,6 +53,7 @@ try:
 finally:
     if _COVERAGE_HIDDEN:
         del sys.modules["coverage"]
+import numpy as np  # noqa: E402
 import scipy  # noqa: E402 - numba imported it already
 
 CORE_DIR = Path(__file__).resolve().parent
@@ -155,6 +156,16 @@ njit = numba.njit(cache=True, nogil=True, error_model="numpy", fastmath={"contra
 # reference count updates around a call with an array argument (a row view of the inputs or outputs)
 # cancel out; as a separate call each costs two atomic updates per sample (issue 9, BENCHMARKS.md).
 inline = numba.njit(cache=True, nogil=True, error_model="numpy", fastmath={"contract"}, inline="always")
+
+
+def record(dtype: np.dtype) -> np.ndarray:
+    """A one-element array of the record `dtype`, zeroed: a filter's state, scratch or packed parameters.
+
+    The compiled functions read and write its fields as attributes (`state.t_prev`), as numba allows on
+    a record. With NUMBA_DISABLE_JIT they run as plain Python, where only a record of a np.recarray
+    (np.record) has attributes: the array is then viewed as one, the same memory and dtype."""
+    array = np.zeros(1, dtype)
+    return array.view(np.recarray) if numba.config.DISABLE_JIT else array
 
 
 def load_cached(dispatcher, *args) -> bool:

@@ -27,7 +27,7 @@ import math
 import numpy as np
 
 from uav_attitude_est.core.frames import FLU_FROM_FRD_MATRIX
-from uav_attitude_est.core.jit import inline, njit
+from uav_attitude_est.core.jit import inline, njit, record
 from uav_attitude_est.core.status import SampleStatus
 
 # Below this fraction of `gravity` an accelerometer reading is not a gravity direction (an all-zero
@@ -427,7 +427,7 @@ def pack_common(params, packed: np.ndarray) -> None:
 def pack(params, dtype: np.dtype) -> np.ndarray:
     """A one-element array of the packed parameter record `dtype`: the common head (`pack_common`),
     then every other field of `dtype` copied from the parameter of the same name."""
-    packed = np.zeros(1, dtype)
+    packed = record(dtype)
     pack_common(params, packed)
     for name in dtype.names[len(COMMON_PARAMS_FIELDS) :]:
         packed[name] = getattr(params, name)

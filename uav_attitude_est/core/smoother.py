@@ -47,7 +47,7 @@ import numpy as np
 
 from uav_attitude_est.core import kinematics as km
 from uav_attitude_est.core.frames import FLU_FROM_FRD_MATRIX
-from uav_attitude_est.core.jit import inline, njit
+from uav_attitude_est.core.jit import inline, njit, record
 from uav_attitude_est.core.modes import augmented, batista, get, scalar
 from uav_attitude_est.core.params import CommonParams
 
@@ -424,7 +424,7 @@ def smooth(
     n = len(t)
     x_f, p_f = np.empty((n, *view.blocks)), np.empty((n, *view.blocks, view.blocks[1]))  # after each sample
     status = np.empty(n, np.int8)
-    state, scratch = np.zeros(1, spec.state_dtype), np.zeros(1, spec.scratch_dtype)
+    state, scratch = record(spec.state_dtype), record(spec.scratch_dtype)
     view.forward(state, scratch, spec.pack(params), t, gyro, accel, x_f, p_f, status)
     outputs = {
         "roll_pitch": np.empty((n, 2)),
@@ -439,9 +439,9 @@ def smooth(
             axes = "xyz" if mode == "scalar" else "z"
             backward_params = _rest_biases_from_the_forward(params, backward_params, state[0], axes)
         state, scratch, fused = (
-            np.zeros(1, spec.state_dtype),
-            np.zeros(1, spec.scratch_dtype),
-            np.zeros(1, spec.state_dtype),
+            record(spec.state_dtype),
+            record(spec.scratch_dtype),
+            record(spec.state_dtype),
         )
         inputs = (t, gyro, accel, accepted, x_f, p_f, np.asarray(view.reversed_sign))
         view.backward(state, scratch, spec.pack(backward_params), *inputs, fused, spec.pack(params), *outputs.values())
