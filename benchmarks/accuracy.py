@@ -205,6 +205,20 @@ def run_all(
     return errors, seconds
 
 
+def print_ratio_table(errors: dict[str, dict], names: list[str], variant: str, widths: tuple[int, int]) -> None:
+    """One row per filter and variant (a rate, a proxy: `errors[variant]` is `run_all`'s errors on it):
+    each dataset's mean RMS inclination error and its ratio to VQF's on the same variant."""
+    print(f"\nmean RMS inclination error (deg) and its ratio to VQF's on the same {variant}")
+    print(f"{'filter':{widths[0]}s}{variant:>{widths[1]}s}" + "".join(f"{d:>18s}" for d in names))
+    filters = next(iter(errors.values()))[names[0]]
+    for name in filters:
+        for label, by_dataset in errors.items():
+            means = {d: np.mean(list(by_dataset[d][name].values())) for d in names}
+            vqf = {d: np.mean(list(by_dataset[d]["VQF"].values())) for d in names}
+            cells = "".join(f"{means[d]:10.4f} ({means[d] / vqf[d]:.3f})" for d in names)
+            print(f"{name:{widths[0]}s}{label:>{widths[1]}s}{cells}")
+
+
 def summary(per_recording: dict[str, float]) -> dict[str, float]:
     values = np.array(list(per_recording.values()))
     return {"mean": float(values.mean()), "median": float(np.median(values)), "max": float(values.max())}

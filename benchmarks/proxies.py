@@ -36,7 +36,15 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
-from accuracy import DEFAULT_DATASETS, load_datasets, our_filters, parse_params, peer_filters, run_all
+from accuracy import (
+    DEFAULT_DATASETS,
+    load_datasets,
+    our_filters,
+    parse_params,
+    peer_filters,
+    print_ratio_table,
+    run_all,
+)
 from grid import finish
 from scipy.spatial.transform import Rotation
 
@@ -117,15 +125,7 @@ def main() -> None:
         print(f"{proxy} ...", flush=True)
         data = {d: [PROXIES[proxy](rec) for rec in recs] for d, recs in native.items()}
         errors[proxy] = run_all(filters, data)[0]
-    names = list(native)
-    print("\nmean RMS inclination error (deg) and its ratio to VQF's on the same proxy")
-    print(f"{'filter':12s}{'proxy':>32s}" + "".join(f"{d:>18s}" for d in names))
-    for name in filters:
-        for proxy, by_dataset in errors.items():
-            means = {d: np.mean(list(by_dataset[d][name].values())) for d in names}
-            vqf = {d: np.mean(list(by_dataset[d]["VQF"].values())) for d in names}
-            cells = "".join(f"{means[d]:10.4f} ({means[d] / vqf[d]:.3f})" for d in names)
-            print(f"{name:12s}{proxy:>32s}{cells}")
+    print_ratio_table(errors, list(native), "proxy", (12, 32))
     finish({"per_recording": errors}, args.json)
 
 

@@ -38,6 +38,7 @@ from accuracy import (
     our_filters,
     parse_params,
     peer_filters,
+    print_ratio_table,
     resample_datasets,
     run_all,
 )
@@ -77,15 +78,7 @@ def main() -> None:
         print(f"\n{rate}:")
         data = native if rate == "native" else resample_datasets(native, float(rate), args.rate_accel)
         errors[rate] = run_all(filters, data)[0]
-    names = list(native)
-    print("\nmean RMS inclination error (deg) and its ratio to VQF's at the same rate")
-    print(f"{'filter':20s}{'rate':>8s}" + "".join(f"{d:>18s}" for d in names))
-    for name in filters:
-        for rate, by_dataset in errors.items():
-            means = {d: np.mean(list(by_dataset[d][name].values())) for d in names}
-            vqf = {d: np.mean(list(by_dataset[d]["VQF"].values())) for d in names}
-            cells = "".join(f"{means[d]:10.4f} ({means[d] / vqf[d]:.3f})" for d in names)
-            print(f"{name:20s}{rate:>8s}{cells}")
+    print_ratio_table(errors, list(native), "rate", (20, 8))
     finish({"per_recording": errors}, args.json)
 
 
