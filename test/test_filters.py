@@ -1,5 +1,11 @@
 """The three filters: the seed's simulations, rate independence, one code path, numerical health."""
 
+import ast
+import os
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
@@ -12,6 +18,7 @@ from uav_attitude_est.core.modes import seed_filter_params
 from uav_attitude_est.core.params import STANDARD_GRAVITY as GRAVITY
 from uav_attitude_est.core.rotations import inclination_error, roll_pitch_from_quaternion, tilt_quaternion
 from uav_attitude_est.core.status import SampleStatus
+from uav_attitude_est.data.bags import read_imu
 from uav_attitude_est.sim.rotating_body import rotating_body
 
 pytestmark = pytest.mark.core
@@ -296,19 +303,26 @@ def test_a_given_initial_state_replaces_the_first_accelerometer_sample(mode, fra
     assert abs(batch.roll[-1] - truth_roll[-1]) < abs(0.5 - truth_roll[0])
 
 
-# every mode on the first 2 s of a real recording, causal and smoothed, printed at full precision
-_PLAIN_PYTHON_RUN = """
-import sys
-import numpy as np
-from uav_attitude_est import MODES, estimate
-from uav_attitude_est.data.bags import read_imu
-imu = read_imu(sys.argv[1])
-n = 600
-for mode in MODES:
-    for smooth in (False, True):
-        r = estimate(imu.t[:n], imu.gyro[:n], imu.accel[:n], mode=mode, smooth=smooth)
-        print(" ".join(repr(float(v)) for v in (*r.roll[-3:], *r.pitch[-3:], *r.gyro_bias[-1])))
-"""
+BROAD_01 = Path(__file__).resolve().parents[1] / "bags" / "broad_01_undisturbed_slow_rotation_A"
+
+
+def _last_estimates(bag: Path, n: int = 600) -> np.ndarray:
+    """Every mode's last estimates (roll, pitch, gyro bias), causal and smoothed, on the first `n`
+    samples of `bag` (600: the first 2 s of the bundled BROAD trial)."""
+    imu = read_imu(bag)
+    rows = []
+    for mode in MODES:
+        for smooth in (False, True):
+            r = estimate(imu.t[:n], imu.gyro[:n], imu.accel[:n], mode=mode, smooth=smooth)
+            rows.append([*r.roll[-3:], *r.pitch[-3:], *r.gyro_bias[-1]])
+    return np.array(rows)
+
+
+# _last_estimates in a process of its own (this module imported there), printed exactly (repr)
+_RUN_ELSEWHERE = (
+    "import sys; sys.path.insert(0, sys.argv[1]); import test_filters as t; "
+    "print(t._last_estimates(sys.argv[2]).tolist())"
+)
 
 
 @pytest.mark.slow
@@ -318,22 +332,9 @@ def test_numba_disable_jit_runs_the_same_filters_as_plain_python():
     to rounding. It raised AttributeError ('numpy.void' has no attribute 't_prev') before. 1e-11: the
     compiled code fuses multiply-adds (`contract`), plain Python rounds each product; over 1500 samples
     of the bundled BROAD trial they differed by 1.9e-14 at most (rad, rad/s), over these 600 less."""
-    import os
-    import subprocess
-    import sys
-    from pathlib import Path
-
-    from uav_attitude_est.data.bags import read_imu
-
-    bag = Path(__file__).resolve().parents[1] / "bags" / "broad_01_undisturbed_slow_rotation_A"
     env = {**os.environ, "NUMBA_DISABLE_JIT": "1"}
-    run = subprocess.run([sys.executable, "-c", _PLAIN_PYTHON_RUN, str(bag)], capture_output=True, text=True, env=env)
+    argv = [sys.executable, "-c", _RUN_ELSEWHERE, str(Path(__file__).parent), str(BROAD_01)]
+    run = subprocess.run(argv, capture_output=True, text=True, env=env)
     assert run.returncode == 0, run.stderr
-    plain = np.array([[float(v) for v in line.split()] for line in run.stdout.splitlines()])
-    imu, n = read_imu(bag), 600
-    compiled = []
-    for mode in MODES:
-        for smooth in (False, True):
-            r = estimate(imu.t[:n], imu.gyro[:n], imu.accel[:n], mode=mode, smooth=smooth)
-            compiled.append([*r.roll[-3:], *r.pitch[-3:], *r.gyro_bias[-1]])
-    np.testing.assert_allclose(plain, np.array(compiled), rtol=0, atol=1e-11)
+    plain = np.array(ast.literal_eval(run.stdout.strip()))
+    np.testing.assert_allclose(plain, _last_estimates(BROAD_01), rtol=0, atol=1e-11)
