@@ -8,7 +8,8 @@ would, by
 - `objects`: rclpy deserializes the Imu, four output messages are built from message objects,
   rclpy serializes them (what kf_estimator did before; rclpy's publish serializes in C the same way);
 - `reused objects`: the same, but the four output messages are made once and their fields set;
-- `KfHandler.handle_cdr`: the hand-written CDR layouts (nodes/cdr.py), what the node and replay run.
+- `KfHandler.handle_cdr`: the hand-written CDR layouts (nodes/cdr.py), what the node runs (`replay` runs
+  `handle_cdr_many`: the same in batch).
 Every way runs the same filter step (`AttitudeFilter.update`), also timed alone. Best of 3 passes.
 """
 

@@ -28,15 +28,17 @@ from uav_attitude_est.tools.cli import main as cli
 
 RATE = 1000.0
 
-# (part, (file ending, function name) whose cumulative time is that part's), in call order: a part's
-# time excludes the parts called inside it
+# (part, the functions (file ending, name) whose cumulative time is that part's), in call order: a
+# part's time excludes the parts called inside it. The handler's and the filter's are a tree's
+# either way: per message (handle_cdr, update; before session 9) or in batch (handle_cdr_many, update_batch).
 PARTS = [
-    ("rosbags reading (iter_raw)", ("data/bags.py", "iter_raw")),
-    ("rosbags writing (BagWriter.write_raw)", ("data/bags.py", "write_raw")),
-    ("rosbags closing the bag (BagWriter.close)", ("data/bags.py", "close")),
-    ("KfHandler.handle_cdr, CDR layouts", ("nodes/kf_handler.py", "handle_cdr")),
-    ("filter step (AttitudeFilter.update)", ("core/api.py", "update")),
+    ("rosbags reading (iter_raw)", [("data/bags.py", "iter_raw")]),
+    ("rosbags writing (BagWriter.write_raw)", [("data/bags.py", "write_raw")]),
+    ("rosbags closing the bag (BagWriter.close)", [("data/bags.py", "close")]),
+    ("KfHandler, CDR layouts", [("nodes/kf_handler.py", "handle_cdr"), ("nodes/kf_handler.py", "handle_cdr_many")]),
+    ("filter (AttitudeFilter.update, update_batch)", [("core/api.py", "update"), ("core/api.py", "update_batch")]),
 ]
+HANDLER, FILTER = PARTS[3][0], PARTS[4][0]
 
 
 def recording(folder: Path, seconds: float) -> Path:
@@ -45,8 +47,10 @@ def recording(folder: Path, seconds: float) -> Path:
     return write_bag(folder / "input", imu={"/imu/data_raw": imu})
 
 
-def cumulative(stats: pstats.Stats, file_end: str, function: str) -> float:
-    return sum(v[3] for (f, _, name), v in stats.stats.items() if f.endswith(file_end) and name == function)
+def cumulative(stats: pstats.Stats, functions: list[tuple[str, str]]) -> float:
+    return sum(
+        v[3] for (f, _, name), v in stats.stats.items() if any(f.endswith(e) and name == n for e, n in functions)
+    )
 
 
 def main() -> None:
@@ -67,14 +71,16 @@ def main() -> None:
             if cli(argv) != 0:
                 sys.exit("replay failed")
 
-        best = float("inf")
+        best, best_cpu = float("inf"), float("inf")
         for k in range(args.repeats):
-            start = time.perf_counter()
+            start, start_cpu = time.perf_counter(), time.process_time()
             replay(k)
-            best = min(best, time.perf_counter() - start)
+            best, best_cpu = min(best, time.perf_counter() - start), min(best_cpu, time.process_time() - start_cpu)
+        # CPU time: this process's alone, less sensitive to the other processes on a shared machine
         print(
             f"replay {args.mode}, {n} Imu messages at {RATE:.0f} Hz ({args.storage}): best {best:.2f} s, "
-            f"{n / best:.0f} msg/s, {n / RATE / best:.1f} x real time"
+            f"{n / best:.0f} msg/s, {n / RATE / best:.1f} x real time (CPU time: best {best_cpu:.2f} s, "
+            f"{n / RATE / best_cpu:.1f} x)"
         )
         profiler = cProfile.Profile()
         profiler.enable()
@@ -82,8 +88,8 @@ def main() -> None:
         profiler.disable()
     stats = pstats.Stats(profiler)
     total = stats.total_tt
-    seconds = {part: cumulative(stats, *where) for part, where in PARTS}
-    seconds["KfHandler.handle_cdr, CDR layouts"] -= seconds["filter step (AttitudeFilter.update)"]
+    seconds = {part: cumulative(stats, functions) for part, functions in PARTS}
+    seconds[HANDLER] -= seconds[FILTER]
     seconds["replay loop and the rest"] = total - sum(seconds.values())
     print(f"profile (cProfile; profiled run {total:.2f} s, {1e6 * total / n:.1f} us/message):")
     for part, s in seconds.items():

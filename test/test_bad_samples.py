@@ -216,3 +216,42 @@ def test_unset_stamps_are_refused_saying_the_stamp_is_zero():
     assert handler.warnings(now=0.0) == [
         f"2 IMU sample(s) refused so far: {SampleStatus.TIME_NOT_INCREASING.cause}; last: {handler.last_error}"
     ]
+
+
+# what KfHandler keeps of the samples it refused, flagged and restarted on (/diagnostics, warnings, replay's report)
+RECORDS = ("refused", "refused_by_cause", "flagged_by_cause", "last_error", "noted", "_last_by_cause", "restarts")
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_replay_batch_gives_what_handle_cdr_gives_message_by_message(mode):
+    # `replay` runs handle_cdr_many (the filter in batch): on a stream with every event handle_cdr
+    # decides per sample (faults of every kind, stamps back by more than time_jump_reset, a zero stamp,
+    # a run of absurd gyros that each overflow the state) its outputs are the same bytes, its records
+    # the same, in blocks of any size (one block holds many restarts, more than RERUN_WINDOW apart or not)
+    rng = np.random.default_rng(9)
+    rec = rotating_body(RATE, 40.0)
+    n = len(rec.t)
+    t, gyro, accel = 1000.0 + rec.t, rec.gyro.copy(), rec.accel.copy()
+    for k in rng.choice(np.arange(1, n), 80, replace=False):
+        event = k % (KINDS + 4)
+        if event < KINDS:
+            _, gyro[k], accel[k] = _faults(event, gyro[k], accel[k])
+        elif event == KINDS:
+            t[k:] -= 3.0  # the recording jumps back: a restart
+        elif event == KINDS + 1:
+            t[k] = 0.0  # a driver's zero stamp: a restart, then a gap
+        elif event == KINDS + 2:
+            t[k] = t[k - 1]  # a repeated stamp: refused
+        else:
+            gyro[k] = (1e300, 0.0, 0.0)  # the state overflows: refused, the filter restarted
+    gyro[2000:2100] = (1e300, 0.0, 0.0)  # 50 restarts in a row (each absurd sample after one starts the filter)
+    messages = [_message(t[k], gyro[k], accel[k]) for k in range(n)]
+    values = {"mode": mode, "gyro_range": math.inf}  # absurd gyros overflow the state instead of saturating
+    one = KfHandler(kf_config(values))
+    expected = [one.handle_cdr(m) for m in messages]
+    assert one.restarts > 5 and one.refused_by_cause[ESTIMATE_NOT_FINITE] > 50  # the stream has the events
+    for block in (n, 777, 50):
+        many = KfHandler(kf_config(values))
+        outputs = [out for start in range(0, n, block) for out in many.handle_cdr_many(messages[start : start + block])]
+        assert outputs == expected, block
+        assert [getattr(many, name) for name in RECORDS] == [getattr(one, name) for name in RECORDS], block

@@ -14,6 +14,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
 from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
 from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import Imu
@@ -21,7 +22,7 @@ from sensor_msgs.msg import Imu
 from uav_attitude_est.core.api import AttitudeFilter, make_filter, warm_up
 from uav_attitude_est.core.params import CommonParams, Rule
 from uav_attitude_est.core.stamps import stamp_to_seconds
-from uav_attitude_est.core.status import SampleStatus
+from uav_attitude_est.core.status import BY_CODE, SampleStatus
 from uav_attitude_est.data import topics
 from uav_attitude_est.nodes import cdr
 from uav_attitude_est.nodes.specs import (
@@ -43,6 +44,8 @@ OUTPUT_TOPICS: dict[str, type] = {
 }
 
 ESTIMATE_NOT_FINITE = "the estimate was not finite (filter restarted)"
+# samples `handle_cdr_many` runs again in batch after a restart, doubled while none follows
+RERUN_WINDOW = 64
 WARNING_PERIOD = 5.0  # s between two warnings of one cause of refused or flagged samples
 # statuses of samples published, but counted and warned about (core/status.py)
 FLAGGED = frozenset({SampleStatus.REINITIALISED, SampleStatus.GYRO_SATURATED, SampleStatus.ACCEL_IMPLAUSIBLE})
@@ -199,13 +202,70 @@ class KfHandler:
             # finite but absurd input (a gyro of 1e300 rad/s) can overflow the state: never publish
             # it, start again from the next sample
             self.filter.reset()
-            self._refuse(
-                ESTIMATE_NOT_FINITE, f"IMU sample at t = {stamp_to_seconds(sec, nanosec)!r} s: {ESTIMATE_NOT_FINITE}"
-            )
+            self._refuse(ESTIMATE_NOT_FINITE, self._not_finite(stamp_to_seconds(sec, nanosec)))
             return None
         return self._serialized(
             data, end, body, (x, y, z, w), (p00, p01, p10, p11), f.gyro_bias.tolist(), f.roll, f.pitch
         )
+
+    def handle_cdr_many(self, messages: Sequence[bytes]) -> list[tuple[bytes, bytes, bytes, bytes] | None]:
+        """`handle_cdr` on each message in turn, with the filter run over them in batch (`update_batch`,
+        the same compiled step as `update`, core/api.py): the same outputs bit for bit, and the same
+        counts, restarts and warnings' details. What `replay` runs (a Python call per sample cost about
+        ten times the step).
+
+        `handle_cdr` decides per sample what the batch cannot see ahead: a stamp back by more than
+        `time_jump_reset` restarts the filter before the sample, a non-finite estimate restarts it after.
+        Both are found in the batch's rows (the rows before them are what `handle_cdr` would give); the
+        filter is restarted there and the batch run again from that sample, on a short stretch first
+        (RERUN_WINDOW, doubled while nothing happens), so many restarts do not rerun a long stream each.
+        """
+        parsed = [_parsed(data) for data in messages]
+        n = len(parsed)
+        t = np.array([stamp_to_seconds(sec, nanosec) for _, sec, nanosec, _, _ in parsed], dtype=float).reshape(n)
+        vectors = np.array([cdr.imu_vectors(data, body) for data, _, _, _, body in parsed], dtype=float)
+        gyro, accel = vectors.reshape(n, 6)[:, :3], vectors.reshape(n, 6)[:, 3:]
+        results: list[tuple[bytes, bytes, bytes, bytes] | None] = [None] * n
+        start, window = 0, n
+        while start < n:
+            stop = min(n, start + window)
+            last = self.filter.last_stamp
+            est = self.filter.update_batch(t[start:stop], gyro[start:stop], accel[start:stop])
+            taken = est.status >= 0
+            # the stamp of the last sample taken before each row: what `_update` compares with
+            before = np.maximum.accumulate(np.where(taken, np.arange(stop - start), -1))
+            before = np.concatenate(([-1], before[:-1]))
+            previous = np.where(before >= 0, est.t[before], np.nan if last is None else last)
+            jumps = np.flatnonzero(previous - est.t > self.config.time_jump_reset)
+            estimate = np.concatenate((est.quaternion, est.tilt_covariance.reshape(-1, 4)), axis=1)
+            absurd = np.flatnonzero(taken & ~np.isfinite(estimate).all(axis=1))
+            jump = int(jumps[0]) if len(jumps) else stop - start
+            bad = int(absurd[0]) if len(absurd) and absurd[0] < jump else None
+            good = jump if bad is None else bad  # rows as handle_cdr would give them
+            for k in np.flatnonzero(est.status[:good] != SampleStatus.UPDATED):
+                self.count(BY_CODE[int(est.status[k])], float(est.t[k]))
+            quaternion, tilt = est.quaternion[:good].tolist(), est.tilt_covariance[:good].reshape(-1, 4).tolist()
+            bias, roll, pitch = est.gyro_bias[:good].tolist(), est.roll[:good].tolist(), est.pitch[:good].tolist()
+            for k in np.flatnonzero(taken[:good]).tolist():
+                data, _, _, end, body = parsed[start + k]
+                results[start + k] = self._serialized(
+                    data, end, body, quaternion[k], tilt[k], bias[k], roll[k], pitch[k]
+                )
+            if good == stop - start:
+                start, window = stop, 2 * window
+                continue
+            self.filter.reset()
+            if bad is None:  # a stamp back by more than time_jump_reset: restart before the sample
+                self._restarted(float(previous[good]), float(est.t[good]))
+                start += good
+            else:  # the estimate after the sample is not finite: refuse it, restart from the next
+                status = BY_CODE[int(est.status[good])]
+                if status is not SampleStatus.UPDATED:
+                    self.count(status, float(est.t[good]))
+                self._refuse(ESTIMATE_NOT_FINITE, self._not_finite(float(est.t[good])))
+                start += good + 1
+            window = RERUN_WINDOW
+        return results
 
     def outputs_cdr(
         self,
@@ -240,13 +300,20 @@ class KfHandler:
         last = self.filter.last_stamp
         if last is not None and last - t > self.config.time_jump_reset:
             self.filter.reset()
-            self.restarts += 1
-            self.last_restart = f"stamp went back {last - t:.3f} s ({last:.3f} s -> {t:.3f} s): filter restarted"
+            self._restarted(last, t)
         status = self.filter.update(t, gyro, accel)
         if status is SampleStatus.UPDATED:  # the hot path
             return True
         self.count(status, t)
         return not status.refused
+
+    def _restarted(self, last: float, t: float) -> None:
+        self.restarts += 1
+        self.last_restart = f"stamp went back {last - t:.3f} s ({last:.3f} s -> {t:.3f} s): filter restarted"
+
+    @staticmethod
+    def _not_finite(t: float) -> str:
+        return f"IMU sample at t = {t!r} s: {ESTIMATE_NOT_FINITE}"
 
     def count(self, status: SampleStatus, t: float) -> None:
         """Count the sample at `t` (s) by its status, if refused or flagged (FLAGGED)."""

@@ -1,8 +1,9 @@
 """`uav_attitude_est replay IN_BAG OUT_BAG`: kf_estimator offline over a bag.
 
-Every message of the input bag is copied to the output bag; each Imu message of the IMU topic
-goes through the same `KfHandler.handle_cdr` as the live node (serialized bytes in and out), and
-the node's outputs are written under its topic names, with the input's stamps. Parameters: the
+Every message of the input bag is copied to the output bag; the Imu messages of the IMU topic
+go through `KfHandler.handle_cdr_many`, the live node's `handle_cdr` with the filter run in batch
+over blocks of messages (the same compiled step, the same outputs bit for bit, serialized bytes in
+and out), and the node's outputs are written under its topic names, with the input's stamps. Parameters: the
 node's, from `--params-file` (entries `/**` and `kf_estimator`), `--mode` overriding. Bad samples
 are handled as by the node (core/status.py): refused or flagged, never fatal; the counts per
 cause are reported at the end, on one line.
@@ -17,14 +18,25 @@ recording: samples the filter refuses get no outputs, and `time_jump_reset` rest
 from __future__ import annotations
 
 import argparse
+import itertools
 import sys
+from collections.abc import Iterable, Iterator
 
 import numpy as np
 from sensor_msgs.msg import Imu
 
 from uav_attitude_est.core import modes, smoother
 from uav_attitude_est.core.status import BY_CODE, SampleStatus
-from uav_attitude_est.data.bags import RELIABLE_QOS, STORAGES, BagError, BagWriter, iter_raw, topic_listing, topics
+from uav_attitude_est.data.bags import (
+    RELIABLE_QOS,
+    STORAGES,
+    BagError,
+    BagWriter,
+    RawMessage,
+    iter_raw,
+    topic_listing,
+    topics,
+)
 from uav_attitude_est.data.params_files import load_params_file
 from uav_attitude_est.data.storage import sidecar_files
 from uav_attitude_est.data.topics import IMU_TOPIC, absolute
@@ -33,6 +45,7 @@ from uav_attitude_est.tools.progress import progress
 from uav_attitude_est.tools.ros_types import type_name
 
 NODE_NAME = "kf_estimator"
+BLOCK = 8192  # messages read, estimated in one batch and written at a time: memory bounded on long bags
 IMU_TYPE = type_name(Imu)
 
 
@@ -76,17 +89,23 @@ def run(args: argparse.Namespace) -> int:
                 writer.add_topic(topic.name, topic.msgtype, topic.qos or None)
             for file in copied:
                 writer.add_file(file.name, file)
-            for raw in progress(iter_raw(args.in_bag), total, "replay", "msg"):
-                writer.write_raw(raw.topic, raw.msgtype, raw.timestamp, raw.data)
-                if raw.topic != args.imu_topic:
-                    continue
-                index += 1
-                outputs = handler.handle_cdr(raw.data) if smoothed is None else smoothed(index, raw.data)
-                if outputs is None:
-                    continue
-                for (topic, name), data in zip(names.items(), outputs, strict=True):
-                    writer.write_raw(topic, name, raw.timestamp, data)
-                estimates += 1
+            for block in _blocks(progress(iter_raw(args.in_bag), total, "replay", "msg"), BLOCK):
+                imu = [raw.data for raw in block if raw.topic == args.imu_topic]
+                if smoothed is None:
+                    outputs = iter(handler.handle_cdr_many(imu))
+                else:
+                    outputs = iter([smoothed(index + 1 + k, data) for k, data in enumerate(imu)])
+                    index += len(imu)
+                for raw in block:
+                    writer.write_raw(raw.topic, raw.msgtype, raw.timestamp, raw.data)
+                    if raw.topic != args.imu_topic:
+                        continue
+                    estimate = next(outputs)
+                    if estimate is None:
+                        continue
+                    for (topic, name), data in zip(names.items(), estimate, strict=True):
+                        writer.write_raw(topic, name, raw.timestamp, data)
+                    estimates += 1
     except (ValueError, BagError) as exc:
         print(f"replay: {exc}", file=sys.stderr)
         return 2
@@ -98,6 +117,13 @@ def run(args: argparse.Namespace) -> int:
     if report:
         print(f"replay: {report}", file=sys.stderr)
     return 0
+
+
+def _blocks(messages: Iterable[RawMessage], size: int) -> Iterator[list[RawMessage]]:
+    """The messages in lists of `size` (the last one shorter)."""
+    iterator = iter(messages)
+    while block := list(itertools.islice(iterator, size)):
+        yield block
 
 
 def _smoothed(handler: KfHandler, bag: str, imu_topic: str):
