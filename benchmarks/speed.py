@@ -1,12 +1,15 @@
 """Speed of the filters, batch and per sample, beside VQF's compiled batch update, in one run.
 
 Run by hand: `python benchmarks/speed.py [--samples N] [--repeats R] [--batch-only]`. Synthetic 200 Hz IMU data
-(random rates and accelerometer noise); best of R rounds, each running every path in turn, after
-a warm-up (numba compiles, or loads its cache, on the first call), timed as this process's CPU
-time (`time.process_time`: on a machine shared with other jobs, wall time counts their turns too).
-Prints microseconds per sample, the ratio to VQF's `updateBatch` measured in the same run (time /
-VQF's time: below 1 is faster than VQF) and its inverse, the speed-up over VQF; then the offline
-smoother (`estimate(..., smooth=True)`) against VQF's offline (forward-backward) `offlineVQF`.
+(random rates and accelerometer noise); R repeats after a warm-up (numba compiles, or loads its
+cache, on the first call), each timing VQF's `updateBatch` and then every path back to back, as this
+process's CPU time (`time.process_time`: on a machine shared with other jobs, wall time counts their
+turns too). The ratio to VQF (time / VQF's time: below 1 is faster than VQF) is taken within each
+repeat, and their median and range printed, with the speed-up over VQF (1 / median): this machine's
+speed changes from one minute to the next (VQF 0.49-0.86 us a sample within minutes), so a path's
+best time over the run and VQF's best, taken in different minutes, do not make a ratio. Prints the
+best microseconds per sample too; then the offline smoother (`estimate(..., smooth=True)`) against
+VQF's offline (forward-backward) `offlineVQF`, per repeat as well.
 `--batch-only`: VQF's `updateBatch` and each mode's `estimate()` alone (issue 9's batch goal, in a
 fifth of the time).
 """
@@ -24,19 +27,24 @@ from uav_attitude_est import MODES, estimate, make_filter
 OFFLINE_VQF = "offline VQF offlineVQF (C++)"
 
 
-def best_times(runs: dict[str, Callable[[], object]], repeats: int) -> dict[str, float]:
-    """Best CPU time of each run over `repeats` rounds, each round running every one in turn (so a
-    burst of load from other jobs slows all of them, not one), after a warm-up (numba compiles, or
-    loads its cache, on the first call)."""
+def repeat_times(runs: dict[str, Callable[[], object]], repeats: int) -> dict[str, np.ndarray]:
+    """CPU time of each run in each of `repeats` repeats, every run in turn within a repeat (the
+    ratios of one repeat are measured seconds apart), after a warm-up (numba compiles, or loads its
+    cache, on the first call): {name: (repeats,) seconds}."""
     for run in runs.values():
         run()
-    best = dict.fromkeys(runs, np.inf)
-    for _ in range(repeats):
+    seconds = {name: np.empty(repeats) for name in runs}
+    for r in range(repeats):
         for name, run in runs.items():
             start = time.process_time()
             run()
-            best[name] = min(best[name], time.process_time() - start)
-    return best
+            seconds[name][r] = time.process_time() - start
+    return seconds
+
+
+def ratio_text(ratios: np.ndarray) -> str:
+    """Median of per-repeat ratios and their range: '0.31 [0.29-0.33]'."""
+    return f"{np.median(ratios):.2f} [{ratios.min():.2f}-{ratios.max():.2f}]"
 
 
 def main() -> None:
@@ -79,15 +87,19 @@ def main() -> None:
         counts[f"{mode} update() per sample"] = per_sample_n
         runs[f"{mode} smooth=True"] = lambda m=mode: estimate(t, gyro, accel, mode=m, smooth=True)
         counts[f"{mode} smooth=True"] = n
-    timings = {name: seconds / counts[name] for name, seconds in best_times(runs, args.repeats).items()}
-    reference = timings.get("VQF updateBatch (C++)")
-    print(f"{'path':36s}{'us/sample':>12s}{'x VQF batch':>14s}{'speed-up':>10s}")
-    for name, seconds in timings.items():
-        ratio = f"{seconds / reference:14.2f}{reference / seconds:10.2f}" if reference else ""
-        print(f"{name:36s}{1e6 * seconds:12.3f}{ratio}")
-    if OFFLINE_VQF in timings:
-        ratios = ", ".join(f"{m} {timings[f'{m} smooth=True'] / timings[OFFLINE_VQF]:.2f}" for m in MODES)
-        print(f"smooth=True / offline VQF's time: {ratios}")
+    seconds = repeat_times(runs, args.repeats)
+    per_sample = {name: times / counts[name] for name, times in seconds.items()}  # per repeat
+    reference = per_sample.get("VQF updateBatch (C++)")
+    print(f"{'path':36s}{'us/sample':>10s}{'x VQF batch [range]':>22s}{'speed-up':>10s}")
+    for name, times in per_sample.items():
+        ratios = times / reference if reference is not None else None
+        ratio = f"{ratio_text(ratios):>22s}{1 / np.median(ratios):10.2f}" if ratios is not None else ""
+        print(f"{name:36s}{1e6 * times.min():10.3f}{ratio}")
+    if OFFLINE_VQF in per_sample:
+        ratios = ", ".join(f"{m} {ratio_text(per_sample[f'{m} smooth=True'] / per_sample[OFFLINE_VQF])}" for m in MODES)
+        print(f"smooth=True / offline VQF's time, per repeat: {ratios}")
+    print(f"x VQF: median [range] of the per-repeat ratios; {args.repeats} repeats, each VQF then every path in turn")
+    print("us/sample: the best repeat")
     only = " --batch-only" if args.batch_only else ""
     print(f"command: python benchmarks/speed.py --samples {n} --repeats {args.repeats}{only}")
 
