@@ -18,9 +18,11 @@ recording: samples the filter refuses get no outputs, and `time_jump_reset` rest
 from __future__ import annotations
 
 import argparse
+import gc
 import itertools
 import sys
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
+from contextlib import contextmanager
 
 import numpy as np
 from sensor_msgs.msg import Imu
@@ -79,7 +81,6 @@ def run(args: argparse.Namespace) -> int:
             raise BagError(f"bag {args.in_bag!r} already has output topic(s) {clash}: replay a bag of raw data")
         names = {absolute(topic): type_name(msg_type) for topic, msg_type in OUTPUT_TOPICS.items()}
         smoothed = _smoothed(handler, args.in_bag, args.imu_topic) if args.smooth else None
-        estimates, index = 0, -1
         copied = sidecar_files(args.in_bag)  # derived data keeps ground truth, licence
         total = sum(t.count for t in inputs.values())
         with BagWriter(args.out_bag, args.storage, force=args.force, inputs=[args.in_bag]) as writer:
@@ -89,23 +90,8 @@ def run(args: argparse.Namespace) -> int:
                 writer.add_topic(topic.name, topic.msgtype, topic.qos or None)
             for file in copied:
                 writer.add_file(file.name, file)
-            for block in _blocks(progress(iter_raw(args.in_bag), total, "replay", "msg"), BLOCK):
-                imu = [raw.data for raw in block if raw.topic == args.imu_topic]
-                if smoothed is None:
-                    outputs = iter(handler.handle_cdr_many(imu))
-                else:
-                    outputs = iter([smoothed(index + 1 + k, data) for k, data in enumerate(imu)])
-                    index += len(imu)
-                for raw in block:
-                    writer.write_raw(raw.topic, raw.msgtype, raw.timestamp, raw.data)
-                    if raw.topic != args.imu_topic:
-                        continue
-                    estimate = next(outputs)
-                    if estimate is None:
-                        continue
-                    for (topic, name), data in zip(names.items(), estimate, strict=True):
-                        writer.write_raw(topic, name, raw.timestamp, data)
-                    estimates += 1
+            with _imports_frozen():
+                estimates = _estimates(writer, handler, smoothed, iter_raw(args.in_bag), args.imu_topic, names, total)
     except (ValueError, BagError) as exc:
         print(f"replay: {exc}", file=sys.stderr)
         return 2
@@ -117,6 +103,50 @@ def run(args: argparse.Namespace) -> int:
     if report:
         print(f"replay: {report}", file=sys.stderr)
     return 0
+
+
+def _estimates(
+    writer: BagWriter,
+    handler: KfHandler,
+    smoothed: Callable[[int, bytes], tuple[bytes, ...] | None] | None,
+    messages: Iterable[RawMessage],
+    imu_topic: str,
+    names: dict[str, str],
+    total: int,
+) -> int:
+    """Copy the messages to `writer`, each IMU message followed by its outputs (`names`: topic -> type);
+    the number of IMU messages that got outputs."""
+    estimates, index = 0, -1
+    for block in _blocks(progress(messages, total, "replay", "msg"), BLOCK):
+        imu = [raw.data for raw in block if raw.topic == imu_topic]
+        if smoothed is None:
+            outputs = iter(handler.handle_cdr_many(imu))
+        else:
+            outputs = iter([smoothed(index + 1 + k, data) for k, data in enumerate(imu)])
+            index += len(imu)
+        for raw in block:
+            writer.write_raw(raw.topic, raw.msgtype, raw.timestamp, raw.data)
+            if raw.topic != imu_topic:
+                continue
+            estimate = next(outputs)
+            if estimate is None:
+                continue
+            for (topic, name), data in zip(names.items(), estimate, strict=True):
+                writer.write_raw(topic, name, raw.timestamp, data)
+            estimates += 1
+    return estimates
+
+
+@contextmanager
+def _imports_frozen() -> Iterator[None]:
+    """The garbage collector on the objects made from here on only (`gc.freeze`). replay holds blocks
+    of messages alive, so the collector runs full collections, and each would scan every object of the
+    imports (about 140 000: numba, numpy, rclpy): 0.3 of 1.2 s CPU time on a 30 s 1 kHz bag, 0.05 frozen."""
+    gc.freeze()
+    try:
+        yield
+    finally:
+        gc.unfreeze()
 
 
 def _blocks(messages: Iterable[RawMessage], size: int) -> Iterator[list[RawMessage]]:
