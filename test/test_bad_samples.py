@@ -37,10 +37,10 @@ SATURATED, IMPLAUSIBLE = SampleStatus.GYRO_SATURATED.cause, SampleStatus.ACCEL_I
 G = 9.80665
 
 
-def _message(t: float, gyro, accel) -> bytes:
+def _message(t: float, gyro, accel, frame_id: str = "imu_link") -> bytes:
     msg = Imu()
     msg.header.stamp.sec, msg.header.stamp.nanosec = seconds_to_stamp(t)
-    msg.header.frame_id = "imu_link"
+    msg.header.frame_id = frame_id
     msg.angular_velocity.x, msg.angular_velocity.y, msg.angular_velocity.z = (float(v) for v in gyro)
     msg.linear_acceleration.x, msg.linear_acceleration.y, msg.linear_acceleration.z = (float(v) for v in accel)
     return serialize_message(msg)
@@ -227,7 +227,8 @@ def test_replay_batch_gives_what_handle_cdr_gives_message_by_message(mode):
     # `replay` runs handle_cdr_many (the filter in batch): on a stream with every event handle_cdr
     # decides per sample (faults of every kind, stamps back by more than time_jump_reset, a zero stamp,
     # a run of absurd gyros that each overflow the state) its outputs are the same bytes, its records
-    # the same, in blocks of any size (one block holds many restarts, more than RERUN_WINDOW apart or not)
+    # the same, in blocks of any size (one block holds many restarts, more than RERUN_WINDOW apart or not),
+    # whether the block's messages share a layout (laid out as arrays) or not (a frame_id of another length)
     rng = np.random.default_rng(9)
     rec = rotating_body(RATE, 40.0)
     n = len(rec.t)
@@ -245,7 +246,9 @@ def test_replay_batch_gives_what_handle_cdr_gives_message_by_message(mode):
         else:
             gyro[k] = (1e300, 0.0, 0.0)  # the state overflows: refused, the filter restarted
     gyro[2000:2100] = (1e300, 0.0, 0.0)  # 50 restarts in a row (each absurd sample after one starts the filter)
-    messages = [_message(t[k], gyro[k], accel[k]) for k in range(n)]
+    frame_ids = ["imu_link"] * n
+    frame_ids[3000], frame_ids[3500] = "imu", "a_longer_imu_frame"  # their blocks are laid out one by one
+    messages = [_message(t[k], gyro[k], accel[k], frame_ids[k]) for k in range(n)]
     values = {"mode": mode, "gyro_range": math.inf}  # absurd gyros overflow the state instead of saturating
     one = KfHandler(kf_config(values))
     expected = [one.handle_cdr(m) for m in messages]

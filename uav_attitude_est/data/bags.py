@@ -14,10 +14,11 @@ Quaternions are scalar-last (x, y, z, w), as in ROS messages.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import shutil
 import struct
 import warnings
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -426,6 +427,11 @@ class BagWriter:
     def write_raw(self, topic: str, msgtype: str, timestamp_ns: int, data: bytes) -> None:
         """Write one serialized (CDR) message as it is."""
         self._writer.write(self._connection(topic, msgtype), int(timestamp_ns), data)
+
+    def raw_writer(self, topic: str, msgtype: str) -> Callable[[int, bytes], None]:
+        """`write_raw` to one topic with its connection looked up once: f(timestamp_ns, data), the
+        timestamp an int (replay writes five messages per IMU sample; the lookup was a tenth of that)."""
+        return functools.partial(self._writer.write, self._connection(topic, msgtype))
 
     def write_message(self, topic: str, msgtype: str, msg: Any, timestamp_ns: int | None = None) -> None:
         """Serialize a rosbags message and write it; bag timestamp defaults to its header stamp."""

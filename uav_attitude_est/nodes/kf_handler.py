@@ -140,6 +140,17 @@ class KfOutputs:
     roll_pitch: Vector3Stamped
 
 
+def _bytes(values: np.ndarray) -> np.ndarray:
+    """Rows of doubles as rows of their little-endian bytes (what struct's "<d" packs)."""
+    return np.ascontiguousarray(values, "<f8").view(np.uint8)
+
+
+def _split(rows: np.ndarray) -> list[bytes]:
+    """Each row of a (m, size) uint8 array as bytes."""
+    data, size = rows.tobytes(), rows.shape[1]
+    return [data[i : i + size] for i in range(0, len(data), size)]
+
+
 class KfHandler:
     """Feeds Imu messages to the core filter and builds the output messages.
 
@@ -225,7 +236,8 @@ class KfHandler:
         t = np.array([stamp_to_seconds(sec, nanosec) for _, sec, nanosec, _, _ in parsed], dtype=float).reshape(n)
         vectors = np.array([cdr.imu_vectors(data, body) for data, _, _, _, body in parsed], dtype=float)
         gyro, accel = vectors.reshape(n, 6)[:, :3], vectors.reshape(n, 6)[:, 3:]
-        results: list[tuple[bytes, bytes, bytes, bytes] | None] = [None] * n
+        # the estimate of each sample with outputs (publish): quaternion, tilt covariance, bias, roll, pitch
+        publish, estimates = np.zeros(n, bool), np.empty((n, 13))
         start, window = 0, n
         while start < n:
             stop = min(n, start + window)
@@ -237,20 +249,21 @@ class KfHandler:
             before = np.concatenate(([-1], before[:-1]))
             previous = np.where(before >= 0, est.t[before], np.nan if last is None else last)
             jumps = np.flatnonzero(previous - est.t > self.config.time_jump_reset)
-            estimate = np.concatenate((est.quaternion, est.tilt_covariance.reshape(-1, 4)), axis=1)
-            absurd = np.flatnonzero(taken & ~np.isfinite(estimate).all(axis=1))
+            rows = (
+                est.quaternion,
+                est.tilt_covariance.reshape(-1, 4),
+                est.gyro_bias,
+                est.roll[:, None],
+                est.pitch[:, None],
+            )
+            absurd = np.flatnonzero(taken & ~np.isfinite(np.concatenate(rows[:2], axis=1)).all(axis=1))
             jump = int(jumps[0]) if len(jumps) else stop - start
             bad = int(absurd[0]) if len(absurd) and absurd[0] < jump else None
             good = jump if bad is None else bad  # rows as handle_cdr would give them
             for k in np.flatnonzero(est.status[:good] != SampleStatus.UPDATED):
                 self.count(BY_CODE[int(est.status[k])], float(est.t[k]))
-            quaternion, tilt = est.quaternion[:good].tolist(), est.tilt_covariance[:good].reshape(-1, 4).tolist()
-            bias, roll, pitch = est.gyro_bias[:good].tolist(), est.roll[:good].tolist(), est.pitch[:good].tolist()
-            for k in np.flatnonzero(taken[:good]).tolist():
-                data, _, _, end, body = parsed[start + k]
-                results[start + k] = self._serialized(
-                    data, end, body, quaternion[k], tilt[k], bias[k], roll[k], pitch[k]
-                )
+            publish[start : start + good] = taken[:good]
+            estimates[start : start + good] = np.concatenate(rows, axis=1)[:good]
             if good == stop - start:
                 start, window = stop, 2 * window
                 continue
@@ -265,7 +278,48 @@ class KfHandler:
                 self._refuse(ESTIMATE_NOT_FINITE, self._not_finite(float(est.t[good])))
                 start += good + 1
             window = RERUN_WINDOW
+        rows = np.flatnonzero(publish)
+        results: list[tuple[bytes, bytes, bytes, bytes] | None] = [None] * n
+        for k, outputs in zip(
+            rows.tolist(), self._serialized_many([parsed[k] for k in rows], estimates[rows]), strict=True
+        ):
+            results[k] = outputs
         return results
+
+    def _serialized_many(self, parsed: list[tuple], estimates: np.ndarray) -> list[tuple[bytes, bytes, bytes, bytes]]:
+        """`_serialized` of many messages (`_parsed`) and their estimates (rows of quaternion, tilt
+        covariance flattened, gyro bias, roll, pitch): the same bytes, laid out as arrays when the
+        messages share a layout (one frame_id: the stream of one IMU), else one by one."""
+        layouts = {(len(data), end) for data, _, _, end, _ in parsed}
+        if len(layouts) != 1:
+            return [
+                self._serialized(data, end, body, e[:4], e[4:8], e[8:11], e[11], e[12])
+                for (data, _, _, end, body), e in zip(parsed, estimates.tolist(), strict=True)
+            ]
+        ((size, end),) = layouts
+        m, body = len(parsed), cdr.body_start(end)
+        data = np.frombuffer(b"".join(p[0] for p in parsed), np.uint8).reshape(m, size)
+        header = np.zeros((m, body), np.uint8)  # cdr.header_bytes: the input's header, zero padded
+        header[:, :4] = np.frombuffer(cdr.CDR_LE, np.uint8)
+        header[:, 4:end] = data[:, 4:end]
+        attitude_header = np.frombuffer(cdr.header_bytes(bytes(8) + self._attitude_frame_id), np.uint8)
+        attitude_header = np.repeat(attitude_header[None], m, axis=0)
+        attitude_header[:, 4:12] = data[:, 4:12]  # the input's stamp
+        orientation = np.zeros((m, 13), "<f8")  # cdr.imu_with_orientation's 13 doubles, as _serialized fills them
+        orientation[:, [0, 1, 2, 3, 4, 5, 7, 8]] = estimates[:, :8]
+        orientation[:, 12] = self.config.yaw_variance
+        roll_pitch = np.zeros((m, 3), "<f8")
+        roll_pitch[:, :2] = estimates[:, 11:13]
+        messages = (
+            np.concatenate((attitude_header, _bytes(estimates[:, :4])), axis=1),
+            np.concatenate((header, _bytes(estimates[:, 8:11])), axis=1),
+            np.concatenate(
+                (header, _bytes(orientation), data[:, body + cdr.IMU_ANGULAR_VELOCITY : body + cdr.IMU_BODY_SIZE]),
+                axis=1,
+            ),
+            np.concatenate((header, _bytes(roll_pitch)), axis=1),
+        )
+        return list(zip(*(_split(a) for a in messages), strict=True))
 
     def outputs_cdr(
         self,

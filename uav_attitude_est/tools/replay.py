@@ -117,6 +117,8 @@ def _estimates(
     """Copy the messages to `writer`, each IMU message followed by its outputs (`names`: topic -> type);
     the number of IMU messages that got outputs."""
     estimates, index = 0, -1
+    copies: dict[str, Callable[[int, bytes], None]] = {}
+    outputs_to = [writer.raw_writer(topic, name) for topic, name in names.items()]
     for block in _blocks(progress(messages, total, "replay", "msg"), BLOCK):
         imu = [raw.data for raw in block if raw.topic == imu_topic]
         if smoothed is None:
@@ -125,14 +127,17 @@ def _estimates(
             outputs = iter([smoothed(index + 1 + k, data) for k, data in enumerate(imu)])
             index += len(imu)
         for raw in block:
-            writer.write_raw(raw.topic, raw.msgtype, raw.timestamp, raw.data)
+            copy = copies.get(raw.topic)
+            if copy is None:
+                copy = copies[raw.topic] = writer.raw_writer(raw.topic, raw.msgtype)
+            copy(raw.timestamp, raw.data)
             if raw.topic != imu_topic:
                 continue
             estimate = next(outputs)
             if estimate is None:
                 continue
-            for (topic, name), data in zip(names.items(), estimate, strict=True):
-                writer.write_raw(topic, name, raw.timestamp, data)
+            for write, data in zip(outputs_to, estimate, strict=True):
+                write(raw.timestamp, data)
             estimates += 1
     return estimates
 
