@@ -55,9 +55,13 @@ the step's first call), the implementation modules the cached step's environment
 (numba.np.arrayobj, numba.cpython.unicode), the rest of the cache load. A piece done ahead of its
 stage is not done again there: the stages add up to the one-thread start's total.
 
-DDS discovery: here the probe often learns of the node only at its own next announcement, 3.5 s
-after the spawn (`matched`); `--probe-announce 0.1` gives the probe's process (not the node's) a
-Fast DDS profile with which it announces itself every 0.1 s, so that the node finds it at once.
+DDS discovery: in most starts here the node learns of the probe only at the probe's next periodic
+announcement, about 3.5 s after the spawn (`graph`, `matched`): the probe answers the node's first
+announcement at once, but Fast DDS 2.14 makes a new participant send that announcement before it
+listens, and the answer is lost; the probe, knowing the node, does not answer its later ones
+(benchmarks/discovery.py; BENCHMARKS.md "Session 9: warm start"). Any subscriber that runs before
+the node does the same. `--probe-announce S` gives the probe's process (not the node's) a Fast DDS
+profile with which it announces itself every S s, so that the node finds it within S s.
 
 The node runs without PYTHONDONTWRITEBYTECODE (unless `--no-pyc`): an installed package has its
 bytecode (`pip install` and colcon write it; a first run of an editable install writes it), and
@@ -106,9 +110,9 @@ def _environment(cache: str) -> dict[str, str]:
     return env
 
 
-# Fast DDS announces a participant every 3 s after its first burst; a new participant whose own
-# announcements do not reach the probe (one start in two here, BENCHMARKS.md) is found at the probe's
-# next one. This profile, for the probe's process alone, makes the probe announce itself more often.
+# Fast DDS announces a participant every 3 s after its first burst; a new participant that lost the
+# probe's answer to its first announcement (most starts here, module docstring) finds the probe at the
+# probe's next one. This profile, for the probe's process alone, makes the probe announce itself more often.
 ANNOUNCE_PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
