@@ -229,8 +229,8 @@ def _inverse_3x3_into(m, inv):
 @njit
 def _start(state, scratch, p):
     """The first sample: x1 the accelerometer reading, x2 the `gyro_bias` parameter, covariance P(0)."""
-    state.gravity[:] = scratch.a_now
-    state.bias[:] = p.gyro_bias
+    for i in range(3):  # element by element: an array copy makes the cached step load numba's array code (issue 9)
+        state.gravity[i], state.bias[i] = scratch.a_now[i], p.gyro_bias[i]
     state.rested = False
     state.cov[:, :] = 0.0
     for i in range(3):
@@ -391,7 +391,8 @@ def _rest_correct(state, scratch, p, dt):
 def _reinitialise(state, scratch, p):
     """After a gap over max_gap: x1 the accelerometer reading with variance P(0)[0:3,0:3], its
     cross-covariance with the bias zero; the bias estimate x2 and its covariance kept."""
-    state.gravity[:] = scratch.a_now
+    for i in range(3):  # element by element, as in _start
+        state.gravity[i] = scratch.a_now[i]
     cov = state.cov
     for i in range(3):
         for j in range(6):
