@@ -300,15 +300,18 @@ def test_the_compiling_child_ends_with_the_node_that_started_it(tmp_path):
     assert run.stdout.strip() == "compiling"  # the child was there, compiling, when the parent exited
     deadline = time.monotonic() + 10.0
     while time.monotonic() < deadline:
-        left = [p for p in Path("/proc").glob("[0-9]*") if p.name not in before and _is_compile_child(p)]
+        left = [p for p in Path("/proc").glob("[0-9]*") if p.name not in before and _is_compile_child(p, tmp_path)]
         if not left:
             break
         time.sleep(0.1)
     assert not left
 
 
-def _is_compile_child(proc: Path) -> bool:
+def _is_compile_child(proc: Path, cache: Path) -> bool:
+    """Whether `proc` is a compiling child of api.warm_up_in_child started with the numba cache `cache`
+    (this test's: not another one compiling on the same machine meanwhile)."""
     try:
-        return b"the compiling child of api.warm_up_in_child" in (proc / "cmdline").read_bytes()
+        ours = f"NUMBA_CACHE_DIR={cache}".encode() in (proc / "environ").read_bytes().split(b"\0")
+        return ours and b"the compiling child of api.warm_up_in_child" in (proc / "cmdline").read_bytes()
     except OSError:
         return False
