@@ -222,8 +222,31 @@ def _python_with_numba_cache(code: str, cache: Path, cwd: Path | None = None) ->
     return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env, cwd=cwd)
 
 
+# a start's first steps: what api.warm_up_in_child says it did, numba's cache hits and misses of the
+# step in that process, the package's file (which tree)
+_FIRST_START = (
+    "from uav_attitude_est.core import api, modes\n"
+    "print(api.warm_up_in_child('scalar'))\n"
+    "stats = modes.get('scalar').run_batch.stats\n"
+    "print(sum(stats.cache_hits.values()), sum(stats.cache_misses.values()))\n"
+    "print(api.__file__)\n"
+)
+
+
+@pytest.fixture(scope="module")
+def first_starts(tmp_path_factory) -> tuple[list[list[str]], Path, Path]:
+    """Four starts into one numba cache, empty before the first: two of this tree, then two of a second
+    tree of the same core (a copy beside it): their outputs (_FIRST_START), the cache, which then holds
+    this tree's scalar step compiled by a child process (one compile shared by the tests here), and
+    the second tree."""
+    cache, tree = tmp_path_factory.mktemp("numba_cache"), tmp_path_factory.mktemp("second_tree")
+    shutil.copytree(Path(api.__file__).parents[1], tree / PACKAGE, ignore=shutil.ignore_patterns("__pycache__"))
+    runs = [_python_with_numba_cache(_FIRST_START, cache, cwd).stdout.splitlines() for cwd in (None, None, tree, tree)]
+    return runs, cache, tree
+
+
 @pytest.mark.slow
-def test_first_start_compiles_in_a_child_process_and_loads_its_cache(tmp_path):
+def test_first_start_compiles_in_a_child_process_and_loads_its_cache(first_starts):
     """Memory (core/api.py `warm_up_in_child`): numba's compiler keeps the memory it used, about 210 MB
     of a node that compiled its step at its first start after an install. The node's warm-up has a
     child process compile the step into an empty numba cache; the node's own process then loads it
@@ -231,16 +254,7 @@ def test_first_start_compiles_in_a_child_process_and_loads_its_cache(tmp_path):
     tree of the same core (a colcon install space beside its checkout) shares the cache folder, named
     after the core's hash, but not numba's entries, which are per source path: it compiles its own
     (it once found a marker of the first tree, said "loaded" and compiled in the node, 400 MB)."""
-    code = (
-        "from uav_attitude_est.core import api, modes\n"
-        "print(api.warm_up_in_child('scalar'))\n"
-        "stats = modes.get('scalar').run_batch.stats\n"
-        "print(sum(stats.cache_hits.values()), sum(stats.cache_misses.values()))\n"
-        "print(api.__file__)\n"
-    )
-    cache, tree = tmp_path / "cache", tmp_path / "second_tree"
-    shutil.copytree(Path(api.__file__).parents[1], tree / PACKAGE, ignore=shutil.ignore_patterns("__pycache__"))
-    runs = [_python_with_numba_cache(code, cache, cwd).stdout.splitlines() for cwd in (None, None, tree, tree)]
+    runs, _, tree = first_starts
     compiled, loaded = "compiled in a child process, loaded from numba's cache", "loaded from numba's cache"
     assert [run[:2] for run in runs] == [[compiled, "1 0"], [loaded, "1 0"]] * 2
     assert [Path(run[2]).is_relative_to(tree) for run in runs] == [False, False, True, True]
@@ -264,17 +278,18 @@ print(hashlib.sha256(np.array(rows).tobytes()).hexdigest())
 
 
 @pytest.mark.slow
-def test_a_warm_start_loads_the_step_without_numbas_compiler_contexts_and_gives_the_same_bits(tmp_path):
+def test_a_warm_start_loads_the_step_without_numbas_compiler_contexts_and_gives_the_same_bits(first_starts):
     """Start-up (core/jit.py `load_cached`): numba's first call of a cached function built its typing
     and target contexts, a quarter of a warm node start's CPU. `api.warm_up` now loads the cached
     step without them (numba.np.arraymath, which building them imports, stays unimported), a cache
     hit as numba counts it, and the step then gives the very bits it gives through numba's own first
-    call. A later compilation in that process builds the contexts as usual and works."""
-    _python_with_numba_cache("from uav_attitude_est.core import api\napi.warm_up_in_child('scalar')", tmp_path)
-    numba_call = _python_with_numba_cache(_STEP_RUN, tmp_path).stdout.splitlines()
+    call. A later compilation in that process builds the contexts as usual and works. The cache: one
+    where a child process compiled the step (`first_starts`)."""
+    _, cache, _ = first_starts
+    numba_call = _python_with_numba_cache(_STEP_RUN, cache).stdout.splitlines()
     head = "from uav_attitude_est.core import api\napi.warm_up('scalar')\n"
     tail = "import numba\nprint(numba.njit(lambda x: 2 * x)(21), 'numba.np.arraymath' in sys.modules)\n"
-    loaded = _python_with_numba_cache(head + _STEP_RUN + tail, tmp_path).stdout.splitlines()
+    loaded = _python_with_numba_cache(head + _STEP_RUN + tail, cache).stdout.splitlines()
     assert numba_call[0] == "True 1"  # numba's own path: contexts built, then the cache hit
     assert loaded[0] == "False 1"
     assert loaded[1] == numba_call[1]
