@@ -7,6 +7,7 @@ from scipy.spatial.transform import Rotation
 from test_accuracy import GRAVITY, RATE, _rms_deg, hover_with_bursts
 
 from uav_attitude_est import MODES, estimate
+from uav_attitude_est.core import smoother
 from uav_attitude_est.core.rotations import inclination_error
 from uav_attitude_est.core.smoother import reversed_stream
 
@@ -114,6 +115,25 @@ def test_a_refused_sample_repeats_the_last_smoothed_estimate():
     without = estimate(t[clean], gyro[clean], accel[clean], smooth=True)
     np.testing.assert_array_equal(with_gap.quaternion[clean], without.quaternion)
     np.testing.assert_array_equal(with_gap.quaternion[500], with_gap.quaternion[499])
+
+
+@pytest.mark.parametrize("mode", MODES)
+@pytest.mark.parametrize("gyro_interval", ["ending", "trapezoid"])
+def test_the_backward_filter_by_chunks_gives_the_bits_of_one_pass(mode, gyro_interval, monkeypatch):
+    # core/smoother.py runs the backward filter and the fusion by chunks of CHUNK reversed samples
+    # ('ending': each chunk's last reversed sample takes the gyro of the chunk before's first): chunks of
+    # 7 and 1 samples, with refused samples (a NaN, a repeated stamp) on and across their boundaries,
+    # must give exactly what one pass over the whole recording gives
+    t, gyro, accel, _ = hover_with_bursts(np.radians([2.0, -3.0, 1.0]), seed=3, duration=4.0)
+    t, gyro = t.copy(), gyro.copy()
+    gyro[[20, 21, 300]] = np.nan
+    t[41] = t[40]
+    whole = estimate(t, gyro, accel, mode=mode, smooth=True, gyro_interval=gyro_interval)
+    for chunk in (7, 1):
+        monkeypatch.setattr(smoother, "CHUNK", chunk)
+        chunked = estimate(t, gyro, accel, mode=mode, smooth=True, gyro_interval=gyro_interval)
+        for name in ("quaternion", "roll", "pitch", "gyro_bias", "tilt_covariance", "status"):
+            np.testing.assert_array_equal(getattr(chunked, name), getattr(whole, name), err_msg=f"{name}, {chunk}")
 
 
 def test_where_the_backward_filter_cannot_start_the_forward_estimate_stands():

@@ -55,11 +55,13 @@ from uav_attitude_est.core.params import CommonParams
 # Each mode's estimate as independent blocks for the fusion: x (rows, B, n), P (rows, B, n, n)
 # (scalar: roll and pitch, B = 2, n = 1; augmented: angle and bias per axis, B = 2, n = 2; batista:
 # gravity and the three biases, B = 1, n = 6). `_save_*` copies a state record's blocks into row k of
-# those arrays, `_load_*` row k into a record's fields that `read` uses (nothing else of it).
+# those arrays, and the biases outside them (scalar's three, augmented's z) into row k of `rest`;
+# `_load_*` row k into a record's fields that `read` uses (nothing else of it).
 @inline
-def _save_scalar(s, x, cov, k):
+def _save_scalar(s, x, cov, rest, k):
     x[k, 0, 0], x[k, 1, 0] = s.roll_pitch[0], s.roll_pitch[1]
     cov[k, 0, 0, 0], cov[k, 1, 0, 0] = s.cov[0, 0], s.cov[1, 1]
+    rest[k, 0], rest[k, 1], rest[k, 2] = s.bias[0], s.bias[1], s.bias[2]
 
 
 @inline
@@ -69,7 +71,8 @@ def _load_scalar(x, cov, k, s):
 
 
 @inline
-def _save_augmented(s, x, cov, k):
+def _save_augmented(s, x, cov, rest, k):
+    rest[k, 0] = s.z_bias
     for axis in range(2):
         x[k, axis, 0], x[k, axis, 1] = s.roll_pitch[axis], s.bias[axis]
         for i in range(2):
@@ -87,7 +90,7 @@ def _load_augmented(x, cov, k, s):
 
 
 @inline
-def _save_batista(s, x, cov, k):
+def _save_batista(s, x, cov, rest, k):  # the biases are in the block: `rest` has no columns
     for i in range(3):
         x[k, 0, i], x[k, 0, 3 + i] = s.gravity[i], s.bias[i]
     for i in range(6):
@@ -104,8 +107,8 @@ def _load_batista(x, cov, k, s):
 
 
 @inline
-def _fuse(x_f, p_f, k, x_b, p_b, sign, roll, n, read_cov, x, cov, factor, work, vector):
-    """The two-filter fusion (the module's K, x, P) of row k of the forward blocks with row 0 of the
+def _fuse(x_f, p_f, k, x_b, p_b, k_b, sign, roll, n, read_cov, x, cov, factor, work, vector):
+    """The two-filter fusion (the module's K, x, P) of row k of the forward blocks with row k_b of the
     backward ones (whose components are multiplied by `sign` first: time reversal) into row 0 of x, cov:
 
         S = P_f + P_b = L L^T (Cholesky),  x = x_f + P_f S^-1 (x_b - x_f),
@@ -118,7 +121,7 @@ def _fuse(x_f, p_f, k, x_b, p_b, sign, roll, n, read_cov, x, cov, factor, work, 
     `_fuse_gravity_bias`: 0.18 us a fusion, 0.5 with n read from `sign`; a scratch benchmark).
     Used for scalar's and augmented's blocks; batista's has its own, faster form."""
     for block in range(x_f.shape[1]):
-        pf, pb = p_f[k, block], p_b[0, block]
+        pf, pb = p_f[k, block], p_b[k_b, block]
         for j in range(n):  # Cholesky factor of S, lower triangle
             value = pf[j, j] + pb[j, j]
             for m in range(j):
@@ -130,7 +133,7 @@ def _fuse(x_f, p_f, k, x_b, p_b, sign, roll, n, read_cov, x, cov, factor, work, 
                     value -= factor[i, m] * factor[j, m]
                 factor[i, j] = value * factor[j, j]
         for i in range(n):  # L u = x_b - x_f (the roll difference wrapped)
-            value = sign[i] * x_b[0, block, i] - x_f[k, block, i]
+            value = sign[i] * x_b[k_b, block, i] - x_f[k, block, i]
             if roll and block == 0 and i == 0:
                 value = km.wrap_angle(value)
             for m in range(i):
@@ -179,7 +182,7 @@ def _inverse_3x3_symmetric(m, offset, inverse):
 
 
 @inline
-def _fuse_gravity_bias(x_f, p_f, k, backward, x, cov, total, gain, inverses):
+def _fuse_gravity_bias(x_f, p_f, k, x_b, p_b, k_b, x, cov, total, gain, inverses):
     """`_fuse` for batista's one 6-component block, (gravity, bias), by 3 x 3 blocks: with
     S = P_f + P_b = [[A, B], [B^T, C]] (the backward bias negated: B's sign flips),
     G = A^-1 B and the Schur complement T = C - B^T G,
@@ -190,9 +193,9 @@ def _fuse_gravity_bias(x_f, p_f, k, backward, x, cov, total, gain, inverses):
     gravity block P_f,gg - P_f[:, :3]^T S^-1 P_f[:, :3] (what `read` uses). Two divisions (the
     adjugates of A and T), no square root: the products are independent, where the Cholesky
     factor's rows wait for each other (0.085 against 0.13 us a fusion in a scratch benchmark).
-    `backward`: the backward filter's state record (its gravity, bias, cov); `total`: (6, 6), `gain`:
-    (3, 3), `inverses`: (2, 3, 3) scratch; x (1, 1, 6), cov (1, 1, 6, 6)."""
-    pf, pb = p_f[k, 0], backward.cov
+    Row k_b of x_b, p_b: the backward filter's block (gravity, bias) and its covariance; `total`: (6, 6),
+    `gain`: (3, 3), `inverses`: (2, 3, 3) scratch; x (1, 1, 6), cov (1, 1, 6, 6)."""
+    pf, pb = p_f[k, 0], p_b[k_b, 0]
     a_inverse, t_inverse = inverses[0], inverses[1]
     for i in range(6):
         for j in range(i, 6):
@@ -217,7 +220,7 @@ def _fuse_gravity_bias(x_f, p_f, k, backward, x, cov, total, gain, inverses):
             if c < 3:
                 total[i, c] = pf[i, c]
             else:
-                total[i, 3] = (backward.gravity[i] if i < 3 else -backward.bias[i - 3]) - x_f[k, 0, i]
+                total[i, 3] = (x_b[k_b, 0, i] if i < 3 else -x_b[k_b, 0, i]) - x_f[k, 0, i]
     for c in range(4):
         u0, u1, u2 = total[0, c], total[1, c], total[2, c]
         v0 = total[3, c] - (gain[0, 0] * u0 + gain[1, 0] * u1 + gain[2, 0] * u2)
@@ -248,144 +251,136 @@ def _fuse_gravity_bias(x_f, p_f, k, backward, x, cov, total, gain, inverses):
             cov[0, 0, j, i] = value
 
 
-# One forward and one backward loop per mode, each calling that mode's compiled functions by name:
-# numba does not cache a loop that takes the step as an argument, nor one made by a closure
-# (kinematics.py says the same of run_batch), and recompiling in every process would cost seconds.
-# The samples go to `step` as tuples, not row views (a view's reference count costs more than the
-# step's inputs: BENCHMARKS.md, Speed).
+# One filter loop per mode, run in both directions, and one fusion loop: the step is compiled once for
+# the smoother, not once more inside a backward loop with the fusion (the three modes' smoothers took
+# 77 s of CPU to compile that way, 38 s this way, on an empty cache; issue 9). Each calls that mode's
+# compiled functions by name: numba does not cache a loop that takes the step as an argument, nor one
+# made by a closure (kinematics.py says the same of run_batch), and recompiling in every process would
+# cost seconds. The samples go to `step` as tuples, not row views (a view's reference count costs more
+# than the step's inputs: BENCHMARKS.md, Speed).
 @njit
-def _forward_scalar(state, scratch, p, t, gyro, accel, x, cov, status):
+def _filter_scalar(state, scratch, p, t, gyro, accel, x, cov, rest, status):
     s, w, q = state[0], scratch[0], p[0]
     for k in range(t.shape[0]):
         status[k] = scalar.step(
             s, w, q, t[k], (gyro[k, 0], gyro[k, 1], gyro[k, 2]), (accel[k, 0], accel[k, 1], accel[k, 2])
         )
-        _save_scalar(s, x, cov, k)
+        _save_scalar(s, x, cov, rest, k)
 
 
 @njit
-def _forward_augmented(state, scratch, p, t, gyro, accel, x, cov, status):
+def _filter_augmented(state, scratch, p, t, gyro, accel, x, cov, rest, status):
     s, w, q = state[0], scratch[0], p[0]
     for k in range(t.shape[0]):
         status[k] = augmented.step(
             s, w, q, t[k], (gyro[k, 0], gyro[k, 1], gyro[k, 2]), (accel[k, 0], accel[k, 1], accel[k, 2])
         )
-        _save_augmented(s, x, cov, k)
+        _save_augmented(s, x, cov, rest, k)
 
 
 @njit
-def _forward_batista(state, scratch, p, t, gyro, accel, x, cov, status):
+def _filter_batista(state, scratch, p, t, gyro, accel, x, cov, rest, status):
     s, w, q = state[0], scratch[0], p[0]
     for k in range(t.shape[0]):
         status[k] = batista.step(
             s, w, q, t[k], (gyro[k, 0], gyro[k, 1], gyro[k, 2]), (accel[k, 0], accel[k, 1], accel[k, 2])
         )
-        _save_batista(s, x, cov, k)
+        _save_batista(s, x, cov, rest, k)
 
 
-# The backward loops: reversed sample j is the forward filter's row rows[-1 - j]; after each step the
-# fusion of the two filters' blocks (the forward ones alone until the backward filter has started)
-# goes into `fused`, a record of the mode's state that `read` turns into row rows[-1 - j] of the
-# outputs. `p`: the backward filter's parameters (the gyro bias negated), `p_read`: the forward's, for
-# `read` (scalar's bias output is the parameter's).
-@inline
-def _combine(started, x_f, p_f, k, x_b, p_b, sign, roll, n, read_cov, x, cov, factor, work, vector):
-    """Row 0 of (x, cov): the fused estimate at forward row k, or the forward one if the backward
-    filter has not `started`."""
-    if started:
-        _fuse(x_f, p_f, k, x_b, p_b, sign, roll, n, read_cov, x, cov, factor, work, vector)
-    else:
-        x[0], cov[0] = x_f[k], p_f[k]
-
-
-@inline
-def _reversed_sample(t, gyro, accel, rows, j, ending):
-    """Sample j of the reversed stream of the accepted samples `rows` (`reversed_stream`), read in
-    place: its forward row k, the stamp -t_k, the negated gyro ('ending': of the next accepted
-    sample), the accelerometer."""
-    i = rows.shape[0] - 1 - j
-    k = rows[i]
-    g = rows[i + 1] if ending and i + 1 < rows.shape[0] else k
-    return k, -t[k], (-gyro[g, 0], -gyro[g, 1], -gyro[g, 2]), (accel[k, 0], accel[k, 1], accel[k, 2])
-
-
+# The fusion loops: the backward filter is `_filter_*` run over the reversed stream of the accepted
+# samples (`reversed_stream`), chunk by chunk; for a chunk, `ks` are the forward rows of its reversed
+# samples, x_b, p_b, rest_b, status_b the backward filter's blocks, biases and status after each of
+# them. After each, the fusion of the two filters' blocks (the forward ones alone until the backward
+# filter has `started`: a sample it took) goes into `fused`, a record of the mode's state that `read`
+# turns into row k of the outputs. `p_read`: the forward filter's parameters, for `read` (scalar's bias
+# output is the parameter's). Returns whether the backward filter has started, for the next chunk.
 @njit
-def _backward_scalar(
-    state, scratch, p, t, gyro, accel, rows, x_f, p_f, sign, fused, p_read, out_rp, out_q, out_b, out_cov
-):
-    s, w, q, f, q_read = state[0], scratch[0], p[0], fused[0], p_read[0]
-    x_b, p_b, x, cov = np.empty_like(x_f[:1]), np.empty_like(p_f[:1]), np.empty_like(x_f[:1]), np.zeros_like(p_f[:1])
+def _fuse_scalar(ks, x_f, p_f, x_b, p_b, rest_b, status_b, started, sign, fused, p_read, out_rp, out_q, out_b, out_cov):
+    f, q_read = fused[0], p_read[0]
+    x, cov = np.empty_like(x_f[:1]), np.zeros_like(p_f[:1])
     factor, work, vector = np.empty((sign.shape[0], sign.shape[0])), np.empty_like(p_f[0, 0]), np.empty(sign.shape[0])
-    for j in range(rows.shape[0]):
-        k, t_k, gyro_k, accel_k = _reversed_sample(t, gyro, accel, rows, j, q.gyro_ending)
-        scalar.step(s, w, q, t_k, gyro_k, accel_k)
-        _save_scalar(s, x_b, p_b, 0)
-        _combine(s.initialized, x_f, p_f, k, x_b, p_b, sign, True, 1, 1, x, cov, factor, work, vector)
+    for j in range(ks.shape[0]):
+        k = ks[j]
+        started = started or status_b[j] >= 0
+        if started:
+            _fuse(x_f, p_f, k, x_b, p_b, j, sign, True, 1, 1, x, cov, factor, work, vector)
+        else:
+            x[0], cov[0] = x_f[k], p_f[k]
         _load_scalar(x, cov, 0, f)
         for i in range(3):  # the bias, outside the blocks (measured at rest only): the backward filter's
-            f.bias[i] = -s.bias[i] if s.initialized else q_read.gyro_bias[i]
+            f.bias[i] = -rest_b[j, i] if started else q_read.gyro_bias[i]
         scalar.read(f, q_read, out_rp[k], out_q[k], out_b[k], out_cov[k])
+    return started
 
 
 @njit
-def _backward_augmented(
-    state, scratch, p, t, gyro, accel, rows, x_f, p_f, sign, fused, p_read, out_rp, out_q, out_b, out_cov
+def _fuse_augmented(
+    ks, x_f, p_f, x_b, p_b, rest_b, status_b, started, sign, fused, p_read, out_rp, out_q, out_b, out_cov
 ):
-    s, w, q, f, q_read = state[0], scratch[0], p[0], fused[0], p_read[0]
-    x_b, p_b, x, cov = np.empty_like(x_f[:1]), np.empty_like(p_f[:1]), np.empty_like(x_f[:1]), np.zeros_like(p_f[:1])
+    f, q_read = fused[0], p_read[0]
+    x, cov = np.empty_like(x_f[:1]), np.zeros_like(p_f[:1])
     factor, work, vector = np.empty((sign.shape[0], sign.shape[0])), np.empty_like(p_f[0, 0]), np.empty(sign.shape[0])
-    for j in range(rows.shape[0]):
-        k, t_k, gyro_k, accel_k = _reversed_sample(t, gyro, accel, rows, j, q.gyro_ending)
-        augmented.step(s, w, q, t_k, gyro_k, accel_k)
-        _save_augmented(s, x_b, p_b, 0)
-        _combine(s.initialized, x_f, p_f, k, x_b, p_b, sign, True, 2, 1, x, cov, factor, work, vector)
+    for j in range(ks.shape[0]):
+        k = ks[j]
+        started = started or status_b[j] >= 0
+        if started:
+            _fuse(x_f, p_f, k, x_b, p_b, j, sign, True, 2, 1, x, cov, factor, work, vector)
+        else:
+            x[0], cov[0] = x_f[k], p_f[k]
         _load_augmented(x, cov, 0, f)
         # the z bias, outside the blocks (measured at rest only): the backward filter's, un-negated
-        f.z_bias = -s.z_bias if s.initialized else q_read.gyro_bias[2]
+        f.z_bias = -rest_b[j, 0] if started else q_read.gyro_bias[2]
         augmented.read(f, q_read, out_rp[k], out_q[k], out_b[k], out_cov[k])
+    return started
 
 
 @njit
-def _backward_batista(
-    state, scratch, p, t, gyro, accel, rows, x_f, p_f, sign, fused, p_read, out_rp, out_q, out_b, out_cov
+def _fuse_batista(
+    ks, x_f, p_f, x_b, p_b, rest_b, status_b, started, sign, fused, p_read, out_rp, out_q, out_b, out_cov
 ):
-    s, w, q, f, q_read = state[0], scratch[0], p[0], fused[0], p_read[0]
+    f, q_read = fused[0], p_read[0]
     x, cov = np.empty_like(x_f[:1]), np.zeros_like(p_f[:1])
     total, gain, inverses = np.empty((6, 6)), np.empty((3, 3)), np.empty((2, 3, 3))
-    for j in range(rows.shape[0]):
-        k, t_k, gyro_k, accel_k = _reversed_sample(t, gyro, accel, rows, j, q.gyro_ending)
-        batista.step(s, w, q, t_k, gyro_k, accel_k)
-        if s.initialized:
-            _fuse_gravity_bias(x_f, p_f, k, s, x, cov, total, gain, inverses)
+    for j in range(ks.shape[0]):
+        k = ks[j]
+        started = started or status_b[j] >= 0
+        if started:
+            _fuse_gravity_bias(x_f, p_f, k, x_b, p_b, j, x, cov, total, gain, inverses)
         else:
             x[0], cov[0] = x_f[k], p_f[k]
         _load_batista(x, cov, 0, f)
         batista.read(f, q_read, out_rp[k], out_q[k], out_b[k], out_cov[k])
+    return started
 
 
 @dataclass(frozen=True)
 class _Mode:
     """How the smoother sees one mode's state."""
 
-    forward: Callable[..., None]  # compiled: every sample's step, its status and blocks
-    backward: Callable[..., None]  # compiled: the backward filter, the fusion and the outputs
+    filter: Callable[..., None]  # compiled: every sample's step, its status, blocks and rest biases
+    fuse: Callable[..., bool]  # compiled: the fusion of the forward and backward blocks, the outputs
     blocks: tuple[int, int]  # B blocks of n components
+    rest: int  # the biases outside the blocks (measured at rest only)
     reversed_sign: tuple[float, ...]  # each block component under time reversal (-1: a gyro bias)
 
 
 _MODES = {
-    "scalar": _Mode(_forward_scalar, _backward_scalar, (2, 1), (1.0,)),
-    "augmented": _Mode(_forward_augmented, _backward_augmented, (2, 2), (1.0, -1.0)),
-    "batista": _Mode(_forward_batista, _backward_batista, (1, 6), (1.0,) * 3 + (-1.0,) * 3),
+    "scalar": _Mode(_filter_scalar, _fuse_scalar, (2, 1), 3, (1.0,)),
+    "augmented": _Mode(_filter_augmented, _fuse_augmented, (2, 2), 1, (1.0, -1.0)),
+    "batista": _Mode(_filter_batista, _fuse_batista, (1, 6), 0, (1.0,) * 3 + (-1.0,) * 3),
 }
 SMOOTHED_MODES = tuple(_MODES)
+# The backward filter runs and is fused by chunks of this many samples: its blocks need not be kept
+# for the whole recording (batista's: 42 doubles a sample) for a few calls more per chunk.
+CHUNK = 4096
 
 
 def reversed_stream(
     t: np.ndarray, gyro: np.ndarray, accel: np.ndarray, gyro_interval: str
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The recording in reversed time: stamps -t, negated gyro ('ending': the next sample's), same
-    accelerometer. What the backward filter runs over (`smooth` reads it in place: `_reversed_sample`)."""
+    accelerometer. What the backward filter runs over (`smooth` makes it chunk by chunk)."""
     gyro_reversed = -gyro[::-1]
     if gyro_interval == "ending" and len(t) > 1:
         # reversed sample j is forward sample N-1-j; it covers the forward interval ending at sample N-j
@@ -408,6 +403,32 @@ def _rest_biases_from_the_forward(params, backward_params, forward_state, axes):
     return dataclasses.replace(backward_params, gyro_bias=tuple(bias), initial_rest_bias_variance=variance)
 
 
+def _backward(view, spec, backward_params, params, t, gyro, accel, accepted, x_f, p_f, outputs) -> None:
+    """The backward filter over the reversed stream of the `accepted` samples and its fusion with the
+    forward blocks x_f, p_f into `outputs`, by chunks of CHUNK reversed samples (the filter's state
+    carries over from one to the next). Reversed sample j is accepted sample m - 1 - j; with 'ending'
+    it carries the gyro of accepted sample m - j, so a chunk's stream is made from its samples and the
+    one after them (forward), whose own reversed sample belongs to the chunk before."""
+    state, scratch, fused = record(spec.state_dtype), record(spec.scratch_dtype), record(spec.state_dtype)
+    packed, packed_read, sign = spec.pack(backward_params), spec.pack(params), np.asarray(view.reversed_sign)
+    size = min(CHUNK, len(accepted))
+    x_b, p_b = np.empty((size, *view.blocks)), np.empty((size, *view.blocks, view.blocks[1]))
+    rest_b, status_b = np.empty((size, view.rest)), np.empty(size, np.int8)
+    m, started = len(accepted), False
+    for j0 in range(0, m, CHUNK):
+        j1 = min(j0 + CHUNK, m)
+        rows = accepted[m - j1 : min(m - j0 + 1, m)]  # forward order, the next sample's included if any
+        stream = reversed_stream(t[rows], gyro[rows], accel[rows], params.gyro_interval)
+        if j0 > 0:  # the next sample's own reversed sample: the chunk before's
+            stream = tuple(np.ascontiguousarray(a[1:]) for a in stream)
+        c = j1 - j0
+        view.filter(state, scratch, packed, *stream, x_b[:c], p_b[:c], rest_b[:c], status_b[:c])
+        ks = np.ascontiguousarray(accepted[m - j1 : m - j0][::-1])
+        started = view.fuse(
+            ks, x_f, p_f, x_b, p_b, rest_b, status_b, started, sign, fused, packed_read, *outputs.values()
+        )
+
+
 def smooth(
     t: np.ndarray, gyro: np.ndarray, accel: np.ndarray, mode: str, params: CommonParams
 ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
@@ -425,7 +446,7 @@ def smooth(
     x_f, p_f = np.empty((n, *view.blocks)), np.empty((n, *view.blocks, view.blocks[1]))  # after each sample
     status = np.empty(n, np.int8)
     state, scratch = record(spec.state_dtype), record(spec.scratch_dtype)
-    view.forward(state, scratch, spec.pack(params), t, gyro, accel, x_f, p_f, status)
+    view.filter(state, scratch, spec.pack(params), t, gyro, accel, x_f, p_f, np.empty((n, view.rest)), status)
     outputs = {
         "roll_pitch": np.empty((n, 2)),
         "quaternion": np.empty((n, 4)),
@@ -438,13 +459,7 @@ def smooth(
         if mode in ("scalar", "augmented"):
             axes = "xyz" if mode == "scalar" else "z"
             backward_params = _rest_biases_from_the_forward(params, backward_params, state[0], axes)
-        state, scratch, fused = (
-            record(spec.state_dtype),
-            record(spec.scratch_dtype),
-            record(spec.state_dtype),
-        )
-        inputs = (t, gyro, accel, accepted, x_f, p_f, np.asarray(view.reversed_sign))
-        view.backward(state, scratch, spec.pack(backward_params), *inputs, fused, spec.pack(params), *outputs.values())
+        _backward(view, spec, backward_params, params, t, gyro, accel, accepted, x_f, p_f, outputs)
     if len(accepted) < n:
         # each refused sample's row: the last accepted sample's at or before it (NaN before the first)
         last = np.searchsorted(accepted, np.arange(n), side="right") - 1
