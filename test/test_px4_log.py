@@ -54,7 +54,7 @@ def test_live_node_on_a_real_autopilot_recording(tmp_path):
         recorder = Process(cli("record", str(out), "/attitude_est", "--depth", "20000"))
         recorder.wait_for_line("recording /attitude_est")
         play = subprocess.run(
-            cli("play", str(BAG), "--rate", "2", "--depth", "20000", "--topics", IMU_TOPIC, "--wait-for", IMU_TOPIC),
+            cli("play", str(BAG), "--rate", "4", "--depth", "20000", "--topics", IMU_TOPIC, "--wait-for", IMU_TOPIC),
             capture_output=True,
             text=True,
             timeout=300,
