@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 from accuracy import DEFAULT_DATASETS, load_datasets
-from grid import Row, finish, print_choices, run_grid, vqf_errors
+from grid import Row, finish, parse_grid, print_choices, run_grid, vqf_errors
 
 from uav_attitude_est import estimate
 from uav_attitude_est.core.rotations import inclination_error
@@ -70,7 +70,7 @@ def main() -> None:
     parser.add_argument("--grid", action="append", default=[], help="NAME=V1,V2,...: this grid instead of GRID")
     parser.add_argument("--json", type=Path, help="write every setting's errors here")
     args = parser.parse_args()
-    grid = {n: tuple(json.loads(f"[{v}]")) for n, v in (item.split("=", 1) for item in args.grid)} or GRID
+    grid = parse_grid(args.grid) or GRID
     data = load_datasets(args.datasets)
     vqf = vqf_errors(data)
     rows = run_grid("batista", grid, data, vqf, lambda params: {"hover": hover_error(params)})

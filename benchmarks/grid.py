@@ -136,6 +136,11 @@ def print_choices(
         )
 
 
+def parse_grid(items: list[str]) -> dict[str, tuple]:
+    """`--grid NAME=V1,V2,...` arguments (repeatable) as a grid: {NAME: (V1, V2, ...)}, the values JSON."""
+    return {name: tuple(json.loads(f"[{values}]")) for name, values in (item.split("=", 1) for item in items)}
+
+
 def finish(record: dict, json_path: Path | None) -> None:
     """Print the command that produced the output; write `record` and it to `json_path` if given."""
     command = "python " + " ".join(shlex.quote(a) for a in sys.argv)

@@ -1,7 +1,8 @@
 """How scalar's and augmented's defaults were chosen (issue 8), and whether the choice generalises.
 
 Run by hand (needs ../shared/datasets and vqf, about 10 minutes on 2 shared cores):
-    python benchmarks/modes_grid.py [--datasets ../shared/datasets] [--modes scalar,augmented] [--json results.json]
+    python benchmarks/modes_grid.py [--datasets ../shared/datasets] [--modes scalar,augmented] [--grid NAME=V1,V2 ...]
+                                    [--json results.json]
 For each mode, each setting of its grid (GRIDS; the other parameters at their defaults, so with the
 accelerometer low-pass, the adaptive accelerometer noise and the rest detection): the mean RMS
 inclination error per dataset (as benchmarks/accuracy.py) and its ratio to causal VQF's in the same
@@ -15,7 +16,8 @@ makes them much worse: a tilt error from an unlearnt bias raises the acceleromet
 which makes the filter trust the accelerometer less, which lets the error grow (augmented with scale
 0.25 m/s^2: 22 deg at 5 deg/s, against 3.5 with its former defaults). Then the same rule on three
 datasets, reported on the fourth (leave one dataset out), and on BROAD without one trial (leave one
-trial type out). Prints the command that produced it.
+trial type out). Prints the command that produced it. `--grid NAME=V1,V2,...` (repeatable, with one
+mode in `--modes`): this grid instead of the mode's GRIDS entry, the other parameters at their defaults.
 
 Only ratios of the noise intensities set these filters' gains (params.py), so each mode's
 `angle_process_noise` stays at its default (scalar 1e-4, augmented 3e-5) and the other intensities
@@ -36,7 +38,7 @@ from pathlib import Path
 import numpy as np
 from accuracy import DEFAULT_DATASETS, load_datasets
 from batista_grid import HOVER_BIASES_DEG, with_hover
-from grid import Row, finish, print_choices, run_grid, vqf_errors
+from grid import Row, finish, parse_grid, print_choices, run_grid, vqf_errors
 
 from uav_attitude_est import estimate
 from uav_attitude_est.core.rotations import inclination_error
@@ -92,18 +94,24 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--datasets", type=Path, default=DEFAULT_DATASETS)
     parser.add_argument("--modes", default=",".join(GRIDS), help="comma-separated, of " + ", ".join(GRIDS))
+    parser.add_argument(
+        "--grid", action="append", default=[], help="NAME=V1,V2,...: this grid instead of GRIDS (one mode only)"
+    )
     parser.add_argument("--json", type=Path, help="write every setting's errors here")
     args = parser.parse_args()
+    if args.grid and "," in args.modes:
+        parser.error("--grid is for one mode: give --modes too")
+    grids = {mode: parse_grid(args.grid) or GRIDS[mode] for mode in args.modes.split(",")}
     data = load_datasets(args.datasets)
     vqf = vqf_errors(data)
     print("VQF: " + ", ".join(f"{d} {np.mean(list(vqf[d].values())):.4f}" for d in data))
     rows, limits = {}, {}
     for mode in args.modes.split(","):
         limits[mode] = hover_error(mode, FORMER[mode])
-        count = np.prod([len(v) for v in GRIDS[mode].values()])
+        count = np.prod([len(v) for v in grids[mode].values()])
         print(f"\n{mode}: {count} settings; hover limit (its former defaults' hover error) {limits[mode]:.2f} deg")
         rows[mode] = run_grid(
-            mode, GRIDS[mode], data, vqf, lambda params, mode=mode: {"hover": hover_error(mode, params)}
+            mode, grids[mode], data, vqf, lambda params, mode=mode: {"hover": hover_error(mode, params)}
         )
     for mode, mode_rows in rows.items():
 
