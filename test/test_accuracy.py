@@ -119,6 +119,39 @@ def test_batista_bias_rate_hold_leaves_a_start_at_rest_as_it_was():
 
 
 @pytest.mark.parametrize("rate", [100.0, 1000.0])
+def test_levelling_takes_a_start_inside_a_translation_to_the_running_mean(rate):
+    # levelling_time (accel_lowpass.levelling): a filter started at the peak of a 0.5 Hz, 3 m/s^2 push
+    # (its first reading 17 deg from gravity) on the tilted, yawing body. Without levelling augmented's
+    # adaptive noise keeps that start (its innovation is the start's own error) and its bias learns the
+    # running mean's shrinking error. RMS inclination error from 5 s on, levelling 1 s against none,
+    # measured at 100, 200 and 1000 Hz: augmented 0.62-0.63 against 1.99-2.00 deg (0.313-0.315 of it),
+    # batista 1.515-1.516 against 2.466-2.469 (0.614-0.615), scalar the same to 1e-6 (its adaptive
+    # scale, 5 m/s^2, hardly distrusts a start). Bounds: 0.4 and 0.7 of the filter without levelling.
+    t, gyro, accel, truth = yawing_tilted_body_translating(rate, frequency=0.5, amplitude=3.0, duration=30.0)
+    start = int(round(0.5 * rate))  # sin(2 pi 0.5 t) at its peak
+    t, gyro, accel, truth = t[start:], gyro[start:], accel[start:], truth[start:]
+    later = t - t[0] >= 5.0
+    for mode, bound in (("augmented", 0.4), ("batista", 0.7)):
+        levelled, unlevelled = (
+            _rms_deg(inclination_error(estimate(t, gyro, accel, mode=mode, levelling_time=s).quaternion, truth), later)
+            for s in (1.0, 0.0)
+        )
+        assert levelled < bound * unlevelled, (mode, levelled, unlevelled)
+
+
+def test_levelling_leaves_a_start_at_rest_almost_as_it_was():
+    # The bundled BROAD trial starts at rest: levelling there is on still readings. Measured, levelling
+    # 1 s against none: at most 0.053 deg apart (augmented, whose x/y bias it learns 1 s later), batista
+    # 0.014, scalar 6e-6; asserted below 0.1 deg.
+    imu = _bundled_broad_trial()
+    for mode in MODES:
+        levelled, unlevelled = (
+            estimate(imu.t, imu.gyro, imu.accel, mode=mode, levelling_time=lev).quaternion for lev in (1.0, 0.0)
+        )
+        assert np.degrees(inclination_error(levelled, unlevelled)).max() < 0.1, mode
+
+
+@pytest.mark.parametrize("rate", [100.0, 1000.0])
 @pytest.mark.parametrize("order", [1, 2])
 def test_the_accelerometer_lowpass_attenuates_a_translation_as_its_transfer_function_while_turning(order, rate):
     # The low-pass runs in an inertial frame (accel_lowpass.lowpass_accel): on a body yawing at 1 rad/s

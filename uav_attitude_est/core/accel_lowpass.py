@@ -7,6 +7,7 @@ discretization these work on).
 - `disturbance_factor`: the accelerometer's noise scaled by the mean square D of its innovation
   (`accel_disturbance_scale`, `accel_disturbance_time`); `measure_disturbance`: D itself (batista's
   bias hold reads it too, `bias_disturbance_scale`).
+- `levelling`: whether the filter is still levelling on the low-pass's start (`levelling_time`).
 """
 
 from __future__ import annotations
@@ -52,6 +53,27 @@ def measure_disturbance(state, p, dt, accel, direction, magnitude):
     weight = first_order_weight(state.disturbance_weight, dt, p.accel_disturbance_time)
     state.disturbance += weight * (squared - state.disturbance)
     return state.disturbance
+
+
+@inline
+def levelling(state, p):
+    """Whether the filter is levelling (`levelling_time`): the first `levelling_time` seconds, at most
+    `accel_lowpass_time`, of the low-pass's start, while it is the running mean of the readings so far
+    (`lowpass_accel`; it restarts with it).
+
+    A filter started in motion (a node started in flight) takes its first attitude from one reading,
+    linear acceleration included (11 deg wrong on BROAD's fast translation started a third in). The
+    running mean turned with the body is the better tilt (linear accelerations average out as the
+    velocity stays bounded): inertial navigation's coarse alignment, levelling from the accelerometers'
+    mean (Groves, Principles of GNSS, Inertial, and Multisensor Integrated Navigation Systems, 2nd ed.
+    2013, sec. 5.6.2). Two things otherwise keep the filter from it: the adaptive noise
+    (`disturbance_factor`), whose innovation holds the first reading's own tilt error, distrusts the
+    accelerometer while that error is large and so keeps it (augmented, at its scale 0.125 m/s^2, stayed
+    8-10 deg wrong for 3 s there; VQF 0.4 deg at 1 s); and the mean's error shrinks as its window
+    grows, a trend a bias state learns as a gyro bias, which then drives the attitude wrong for a
+    minute. So while levelling the noise is the fixed one and the bias is not corrected
+    (BENCHMARKS.md, "Session 9: accuracy"). A filter that starts at rest levels on still readings."""
+    return state.lowpass_elapsed < min(p.levelling_time, p.accel_lowpass_time)
 
 
 # The second-order low-pass's damping ratio: Butterworth's (maximally flat), as VQF's (sec. 3.2 of

@@ -137,6 +137,20 @@ def accel_disturbance_time() -> Any:
     return positive("s", "time constant of the mean square D of accel_disturbance_scale (first-order low-pass)", 0.5)
 
 
+def levelling_time(default: float) -> Any:
+    """How long (s) a mode levels after a start (`accel_lowpass.levelling`); `default` the mode's."""
+    return spec(
+        default,
+        "s",
+        "levelling after a start (a re-initialisation, a saturated gyro): for this long, at most "
+        "accel_lowpass_time (while the accelerometer's low-pass is the running mean of its readings so far), "
+        "the attitude is corrected towards that mean without the adaptive accelerometer noise, and a gyro-bias "
+        "state (augmented, batista) is not corrected by it (coarse alignment). 0: off (the seed's filters; "
+        "also with accel_lowpass_time 0)",
+        minimum=0.0,
+    )
+
+
 def rest_bias_noise() -> Any:
     """The rest detector's switch and the gyro's noise as a bias measurement (`rest_detection.rest_detected`)."""
     return spec(

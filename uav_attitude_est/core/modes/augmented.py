@@ -32,7 +32,7 @@ from uav_attitude_est.core import kinematics as km
 from uav_attitude_est.core.jit import inline, njit
 from uav_attitude_est.core.modes import scalar
 from uav_attitude_est.core.modes.contract import ComplementaryPair, ModeSpec, NoiseStatistics, Sweep
-from uav_attitude_est.core.params import accel_disturbance_scale, positive, rest_time
+from uav_attitude_est.core.params import accel_disturbance_scale, levelling_time, positive, rest_time
 
 
 @dataclass(frozen=True)
@@ -73,6 +73,7 @@ class AugmentedParams(scalar.ScalarParams):
     # deg/s). initial_rest_bias_variance is z's prior. rest_time 0.5 s (session 8: modes_grid.py's rule
     # with its tie-break, BROAD's worst ratio 0.9986 against 1.5 s's 0.9981; dfjimu 1.8127 -> 1.7115 deg).
     rest_time: float = rest_time(0.5)
+    levelling_time: float = levelling_time(0.0)
 
 
 STATE = km.record_dtype(
@@ -98,6 +99,7 @@ PARAMS = km.record_dtype(
         ("accel_disturbance_scale", np.float64),
         ("accel_disturbance_time", np.float64),
         ("scale_factor_noise", np.float64),
+        ("levelling_time", np.float64),
         ("initial_rest_bias_variance", np.float64),
         ("rest_bias_noise", np.float64),
         ("rest_gyro_threshold", np.float64),
@@ -155,8 +157,13 @@ def _predict(state, scratch, p, dt):
 def _correct(state, scratch, p, dt, predicted, innovations):
     """H = [1, 0], measurement variance R' / dt, R' = R (1 + D / s^2) adapted to linear
     accelerations (`accel_lowpass.disturbance_factor`); P = P- - K S K^T written so that it stays
-    symmetric. `innovations`: the wrapped measured - predicted angles (`kinematics.flu_innovations`)."""
+    symmetric. `innovations`: the wrapped measured - predicted angles (`kinematics.flu_innovations`).
+    While levelling (`accel_lowpass.levelling`) R' = R and the bias's gain is 0, K = [p00 / S, 0]: the
+    covariance of that gain (the Joseph form's) is P[0,0] and P[0,1] as with the full gain, P[1,1] kept."""
     factor = accel_lowpass.disturbance_factor(state, p, dt, scratch.a_now, scratch.up, p.gravity)
+    levelling = accel_lowpass.levelling(state, p)
+    if levelling:
+        factor = 1.0
     for axis in range(2):
         c = state.cov[axis]
         p00, p01, p11 = c[0, 0], c[0, 1], c[1, 1]
@@ -165,10 +172,11 @@ def _correct(state, scratch, p, dt, predicted, innovations):
         gain_angle, gain_bias = p00 * inverse, p01 * inverse
         innovation = innovations[axis]
         state.roll_pitch[axis] = predicted[axis] + gain_angle * innovation
-        state.bias[axis] += gain_bias * innovation
         c[0, 0] = p00 - gain_angle * p00
         c[0, 1] = c[1, 0] = p01 - gain_angle * p01
-        c[1, 1] = p11 - gain_bias * p01
+        if not levelling:
+            state.bias[axis] += gain_bias * innovation
+            c[1, 1] = p11 - gain_bias * p01
     state.roll_pitch[0] = km.wrap_angle(state.roll_pitch[0])
     km.keep_angle_halves(state)
 
@@ -314,5 +322,6 @@ SPEC = ModeSpec(
         ("scale_factor_noise", 0.0),
         ("rest_bias_noise", 0.0),
         ("bias_process_noise", (1e-8, 1e-8)),
+        ("levelling_time", 0.0),
     ),
 )

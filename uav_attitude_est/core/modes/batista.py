@@ -50,6 +50,7 @@ from uav_attitude_est.core.params import (
     CommonParams,
     accel_disturbance_scale,
     accel_disturbance_time,
+    levelling_time,
     positive,
     rest_accel_threshold,
     rest_bias_noise,
@@ -136,6 +137,7 @@ class BatistaParams(CommonParams):
         minimum=0.0,
     )
     accel_disturbance_time: float = accel_disturbance_time()
+    levelling_time: float = levelling_time(0.0)
     rest_bias_noise: float = rest_bias_noise()
     rest_gyro_threshold: float = rest_gyro_threshold()
     rest_accel_threshold: float = rest_accel_threshold()
@@ -187,6 +189,7 @@ PARAMS = km.record_dtype(
         ("accel_disturbance_scale", np.float64),
         ("bias_disturbance_scale", np.float64),
         ("bias_rate_hold", np.float64),
+        ("levelling_time", np.float64),
         ("accel_disturbance_time", np.float64),
         ("rest_bias_noise", np.float64),
         ("rest_gyro_threshold", np.float64),
@@ -368,12 +371,15 @@ def _update(state, scratch, first, r0, r1, r2, variance, bias_gain):
 def _correct(state, scratch, p, dt):
     """y = a_k (or its low-pass, `a_measured`) = x1 + noise, C = [I3, 0], variance Theta / dt (Theta
     adapted, `accel_lowpass.disturbance_factor`), the bias's gain held under linear acceleration
-    (`_bias_hold`)."""
+    (`_bias_hold`). While levelling (`accel_lowpass.levelling`): Theta itself and the bias's gain 0."""
     if p.accel_disturbance_scale <= 0.0 and p.bias_disturbance_scale > 0.0:  # D for the bias hold alone
         accel_lowpass.measure_disturbance(state, p, dt, scratch.a_now, state.gravity, 1.0)
-    variance = p.accel_noise * accel_lowpass.disturbance_factor(state, p, dt, scratch.a_now, state.gravity, 1.0) / dt
+    factor = accel_lowpass.disturbance_factor(state, p, dt, scratch.a_now, state.gravity, 1.0)
+    bias_gain = _bias_hold(state, scratch, p)
+    if accel_lowpass.levelling(state, p):
+        factor, bias_gain = 1.0, 0.0
     y, g = scratch.a_measured, state.gravity
-    _update(state, scratch, 0, y[0] - g[0], y[1] - g[1], y[2] - g[2], variance, _bias_hold(state, scratch, p))
+    _update(state, scratch, 0, y[0] - g[0], y[1] - g[1], y[2] - g[2], p.accel_noise * factor / dt, bias_gain)
 
 
 @inline
@@ -544,5 +550,6 @@ SPEC = ModeSpec(
         ("accel_disturbance_scale", 0.0),
         ("bias_disturbance_scale", 0.0),
         ("bias_rate_hold", 0.0),
+        ("levelling_time", 0.0),
     ),
 )

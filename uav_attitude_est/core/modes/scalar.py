@@ -35,6 +35,7 @@ from uav_attitude_est.core.params import (
     CommonParams,
     accel_disturbance_scale,
     accel_disturbance_time,
+    levelling_time,
     positive,
     rest_accel_threshold,
     rest_bias_noise,
@@ -88,6 +89,7 @@ class ScalarParams(CommonParams):
     accel_disturbance_scale: float = accel_disturbance_scale(ACCEL_DISTURBANCE_SCALE)
     accel_disturbance_time: float = accel_disturbance_time()
     scale_factor_noise: float = scale_factor_noise(SCALE_FACTOR_NOISE)
+    levelling_time: float = levelling_time(0.0)
 
     # Rest detection (issue 8, session 5): at rest the gyro measures its bias, which this model has no
     # state for (BROAD's trials start at rest, biases up to 0.5 deg/s: scalar's mean error there 0.806
@@ -130,6 +132,7 @@ PARAMS = km.record_dtype(
         ("accel_disturbance_scale", np.float64),
         ("accel_disturbance_time", np.float64),
         ("scale_factor_noise", np.float64),
+        ("levelling_time", np.float64),
         ("initial_rest_bias_variance", np.float64),
         ("rest_bias_noise", np.float64),
         ("rest_gyro_threshold", np.float64),
@@ -177,8 +180,10 @@ def _predict(state, scratch, p, dt):
 def _correct(state, scratch, p, dt, predicted, innovation):
     """K = P / (P + R' / dt); angle = predicted + K (measured - predicted), `innovation` the wrapped
     measured - predicted (`kinematics.flu_innovations`). R' = R (1 + D / s^2), adapted to linear
-    accelerations (`accel_lowpass.disturbance_factor`)."""
+    accelerations (`accel_lowpass.disturbance_factor`), R itself while levelling (`accel_lowpass.levelling`)."""
     factor = accel_lowpass.disturbance_factor(state, p, dt, scratch.a_now, scratch.up, p.gravity)
+    if accel_lowpass.levelling(state, p):
+        factor = 1.0
     for axis in range(2):
         variance = state.cov[axis, axis]
         gain = variance * dt / (variance * dt + factor * p.measurement_noise[axis])  # one division, not two
@@ -306,5 +311,6 @@ SPEC = ModeSpec(
         ("accel_disturbance_scale", 0.0),
         ("scale_factor_noise", 0.0),
         ("rest_bias_noise", 0.0),
+        ("levelling_time", 0.0),
     ),
 )
