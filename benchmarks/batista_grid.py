@@ -1,7 +1,8 @@
 """How batista's defaults were chosen (issue 8), and whether the choice generalises.
 
 Run by hand (needs ../shared/datasets and vqf, about 20 minutes on 2 shared cores):
-    python benchmarks/batista_grid.py [--datasets ../shared/datasets] [--grid NAME=V1,V2 ...] [--json results.json]
+    python benchmarks/batista_grid.py [--datasets ../shared/datasets] [--grid NAME=V1,V2 ...] [--proxies cut]
+                                   [--json results.json]
 For each setting of a grid over `scale_factor_noise`, `accel_noise`, `initial_bias_variance`,
 `bias_process_noise`, `accel_disturbance_scale` and `bias_disturbance_scale` (the other parameters at
 their defaults, so with the rest detection): the mean RMS inclination error per dataset (as benchmarks/accuracy.py), its
@@ -24,6 +25,7 @@ from pathlib import Path
 import numpy as np
 from accuracy import DEFAULT_DATASETS, load_datasets
 from grid import Row, finish, parse_grid, print_choices, run_grid, vqf_errors
+from proxies import with_proxies
 
 from uav_attitude_est import estimate
 from uav_attitude_est.core.rotations import inclination_error
@@ -68,10 +70,11 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--datasets", type=Path, default=DEFAULT_DATASETS)
     parser.add_argument("--grid", action="append", default=[], help="NAME=V1,V2,...: this grid instead of GRID")
+    parser.add_argument("--proxies", default="", help="comma-separated proxies scored beside the recordings (grid.py)")
     parser.add_argument("--json", type=Path, help="write every setting's errors here")
     args = parser.parse_args()
     grid = parse_grid(args.grid) or GRID
-    data = load_datasets(args.datasets)
+    data = with_proxies(load_datasets(args.datasets), [p for p in args.proxies.split(",") if p])
     vqf = vqf_errors(data)
     rows = run_grid("batista", grid, data, vqf, lambda params: {"hover": hover_error(params)})
     print("\nVQF: " + ", ".join(f"{d} {np.mean(list(vqf[d].values())):.4f}" for d in data))

@@ -10,7 +10,10 @@ over the datasets: a worst ratio lower by under 0.1 % is no reason to be worse e
 modes_grid run: augmented's rest_time 1.5 s won on BROAD's ratio, 0.9981 against 0.9986, with dfjimu
 at 0.983 against 0.928 x VQF). The same rule applied to all datasets but one, reported on it (leave one dataset
 out), and to BROAD without one trial (leave one trial type out) estimates how the choice carries
-over to recordings it was not made on.
+over to recordings it was not made on. `--proxies cut` (batista_grid.py, modes_grid.py; session 9): the
+recordings started a third of the way in (benchmarks/proxies.py's `cut`: a node started in flight) are
+datasets of the rule too ("broad cut", ...), beside the recordings as recorded: a default must serve a
+filter started in motion as well as one started at rest.
 """
 
 from __future__ import annotations

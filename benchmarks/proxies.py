@@ -110,6 +110,13 @@ PROXIES: dict[str, Callable[[Recording], Recording]] = {
 }
 
 
+def with_proxies(data: dict[str, list[Recording]], proxies: list[str]) -> dict[str, list[Recording]]:
+    """`data` and, for each of `proxies`, every dataset turned into it as a dataset of its own, named
+    "<dataset> <proxy>" (e.g. "broad cut"): the grid tools' `--proxies` (benchmarks/grid.py)."""
+    turned = {f"{d} {proxy}": [PROXIES[proxy](rec) for rec in recs] for proxy in proxies for d, recs in data.items()}
+    return {**data, **turned}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--datasets", type=Path, default=DEFAULT_DATASETS)
