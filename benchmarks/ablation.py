@@ -1,7 +1,7 @@
 """Ablation of issue 8's choices: each one's effect on every dataset, for every mode.
 
 Run by hand (needs ../shared/datasets):
-    python benchmarks/ablation.py [--datasets ../shared/datasets] [--modes batista,scalar]
+    python benchmarks/ablation.py [--datasets ../shared/datasets] [--modes batista,scalar] [--proxies cut]
 For each mode, the mean RMS inclination error (deg, as in benchmarks/accuracy.py) per dataset of:
 the seed's filter (every choice off, `modes.seed_filter_params`), the seed's filter with one choice
 on, the package defaults (every choice on), and the defaults with one choice off. The choices:
@@ -15,7 +15,12 @@ on, the package defaults (every choice on), and the defaults with one choice off
 - `rest_bias_noise` (batista): rest detection and the zero angular rate update against none;
 - `bias_disturbance_scale` (batista): the gyro bias held under linear acceleration against the full gain;
 - `bias_rate_hold` (batista): the gyro bias held in fast turns until the first rest against the full gain;
+- `levelling_time`: the low-pass's running-mean start levelled on (fixed noise, no bias correction)
+  against the adaptive correction from the first sample (with the raw reading, the seed's, there is no
+  running mean: alone on the seed's filter it changes nothing);
 - noise defaults: the mode's new noise and initial-bias values against its former ones.
+`--proxies cut`: columns for the recordings started a third of the way in as well (benchmarks/proxies.py),
+where `levelling_time` acts: the recordings as they are start at rest.
 """
 
 from __future__ import annotations
@@ -26,6 +31,7 @@ import sys
 
 import numpy as np
 from accuracy import DEFAULT_DATASETS, inclination_rmse_deg, load_datasets
+from proxies import with_proxies
 
 from uav_attitude_est import MODES, estimate
 from uav_attitude_est.core.modes import seed_filter_params
@@ -40,6 +46,7 @@ PARAMETER_CHOICES = (
     "rest_bias_noise",
     "bias_disturbance_scale",
     "bias_rate_hold",
+    "levelling_time",
 )
 
 
@@ -71,11 +78,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--datasets", type=type(DEFAULT_DATASETS), default=DEFAULT_DATASETS)
     parser.add_argument("--modes", default=",".join(MODES), help="comma-separated; default every mode")
+    parser.add_argument("--proxies", default="", help="comma-separated proxies as columns too (proxies.py)")
     args = parser.parse_args()
-    datasets = load_datasets(args.datasets)
+    datasets = with_proxies(load_datasets(args.datasets), [p for p in args.proxies.split(",") if p])
     for mode in args.modes.split(","):
         print(f"\n{mode}: mean RMS inclination error (deg)")
-        print(f"{'':36s}" + "".join(f"{name:>9s}" for name in datasets))
+        print(f"{'':36s}" + "".join(f"{name:>11s}" for name in datasets))
         for label, params in variants(mode):
 
             def error(r, params=params, mode=mode):
@@ -83,7 +91,7 @@ def main() -> None:
                 return inclination_rmse_deg(estimate(imu.t, imu.gyro, imu.accel, mode=mode, **params).quaternion, r)
 
             means = [np.mean([error(r) for r in recs]) for recs in datasets.values()]
-            print(f"{label:36s}" + "".join(f"{m:9.3f}" for m in means), flush=True)
+            print(f"{label:36s}" + "".join(f"{m:11.3f}" for m in means), flush=True)
     print("\ncommand: python " + " ".join(shlex.quote(a) for a in sys.argv))
 
 
