@@ -26,7 +26,7 @@ kf_estimator:
       accel_disturbance_scale: 0.125
       accel_disturbance_time: 0.5
       scale_factor_noise: 0.0001
-      levelling_time: 0.0
+      levelling_time: 0.5
       initial_rest_bias_variance: 0.1
       rest_bias_noise: 0.001
       rest_gyro_threshold: 0.03490658503988659

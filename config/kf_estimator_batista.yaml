@@ -30,7 +30,7 @@ kf_estimator:
       bias_disturbance_scale: 2.0
       bias_rate_hold: 0.5
       accel_disturbance_time: 0.5
-      levelling_time: 0.0
+      levelling_time: 0.5
       rest_bias_noise: 0.001
       rest_gyro_threshold: 0.03490658503988659
       rest_accel_threshold: 0.5

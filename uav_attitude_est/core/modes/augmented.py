@@ -73,7 +73,12 @@ class AugmentedParams(scalar.ScalarParams):
     # deg/s). initial_rest_bias_variance is z's prior. rest_time 0.5 s (session 8: modes_grid.py's rule
     # with its tie-break, BROAD's worst ratio 0.9986 against 1.5 s's 0.9981; dfjimu 1.8127 -> 1.7115 deg).
     rest_time: float = rest_time(0.5)
-    levelling_time: float = levelling_time(0.0)
+    # Levelling 0.5 s (session 9, modes_grid.py --grid levelling_time=0,0.25,0.5,1.0 --proxies cut): started a
+    # third in, BROAD / dfjimu / px4 1.804 / 1.020 / 1.010 -> 1.346 / 0.984 / 0.982 x VQF (its small R and
+    # adaptive scale kept the first reading's tilt, and the x/y bias learnt the running mean's error); as
+    # recorded BROAD 0.5560 -> 0.5561, dfjimu 1.7115 -> 1.7164, px4 0.1400 -> 0.1405. 1 s (cut BROAD 1.236)
+    # fails the hover limit (4.93 deg against 4.22: the bias is learnt later).
+    levelling_time: float = levelling_time(0.5)
 
 
 STATE = km.record_dtype(

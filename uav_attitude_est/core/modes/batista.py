@@ -89,6 +89,11 @@ REST_TIME = 0.5
 # as they are start at rest (justa does not: 4.3606 -> 4.3169 deg, the others unchanged); the hover error
 # 0.80 -> 0.84 deg (yawing at 0.2 rad/s, it never rests). `batista_grid.py --grid bias_rate_hold=...`.
 BIAS_RATE_HOLD = 0.5
+# levelling_time 0.5 s (session 9): `batista_grid.py --grid levelling_time=0,0.25,0.5,1.0 --proxies cut` (the
+# rule over the recordings as recorded and started a third in): started in motion BROAD / dfjimu / justa
+# 1.343 / 0.929 / 0.935 -> 1.256 / 0.895 / 0.919 x VQF; as recorded px4 0.1275 -> 0.1294, justa 4.3169 ->
+# 4.3198, BROAD and dfjimu within 0.0002 deg; hover 0.84 deg (1 s: 0.86, outside the 0.85 margin).
+LEVELLING_TIME = 0.5
 
 
 @dataclass(frozen=True)
@@ -137,7 +142,7 @@ class BatistaParams(CommonParams):
         minimum=0.0,
     )
     accel_disturbance_time: float = accel_disturbance_time()
-    levelling_time: float = levelling_time(0.0)
+    levelling_time: float = levelling_time(LEVELLING_TIME)
     rest_bias_noise: float = rest_bias_noise()
     rest_gyro_threshold: float = rest_gyro_threshold()
     rest_accel_threshold: float = rest_accel_threshold()

@@ -89,7 +89,10 @@ class ScalarParams(CommonParams):
     accel_disturbance_scale: float = accel_disturbance_scale(ACCEL_DISTURBANCE_SCALE)
     accel_disturbance_time: float = accel_disturbance_time()
     scale_factor_noise: float = scale_factor_noise(SCALE_FACTOR_NOISE)
-    levelling_time: float = levelling_time(0.0)
+    # Levelling 0.5 s (session 9, modes_grid.py --grid levelling_time=0,0.25,0.5,1.0 --proxies cut: the rule
+    # over the recordings as recorded and started a third in): started in motion, BROAD 1.207 -> 1.177 x VQF;
+    # as recorded unchanged (they start at rest; scalar's adaptive scale, 5 m/s^2, hardly distrusts a start).
+    levelling_time: float = levelling_time(0.5)
 
     # Rest detection (issue 8, session 5): at rest the gyro measures its bias, which this model has no
     # state for (BROAD's trials start at rest, biases up to 0.5 deg/s: scalar's mean error there 0.806
