@@ -93,19 +93,25 @@ def test_batista_started_in_motion_holds_its_bias_until_the_first_rest():
     # w_h^2) of its rate. The bundled BROAD trial (slow rotation, 100-120 deg/s) cut at a third starts
     # in motion; the trial's bias is what the whole recording's filter ends with, at rest. Over the
     # first 60 s the bias error was at most 7.35 deg/s without the hold (mean 1.26) and 1.08 with it
-    # (mean 0.62, 0.49 of the unheld): asserted with margin, below 2 deg/s and 0.6 of the unheld mean.
+    # (mean 0.62, 0.49 of the unheld): asserted with margin, below 2 deg/s and 0.6 of the unheld mean. This is
+    # the hold alone (levelling_time 0); with the default levelling (0.5 s, which keeps the start's running
+    # mean from being learnt as a bias) the unheld error is at most 2.31 deg/s, the defaults' 0.55 (mean
+    # 0.45): asserted below 1 deg/s.
     imu = _bundled_broad_trial()
     t, gyro, accel = imu.t, imu.gyro, imu.accel
     truth = estimate(t, gyro, accel, mode="batista").gyro_bias[-1]
     start = int(np.searchsorted(t - t[0], (t[-1] - t[0]) / 3.0))
     first_minute = t[start:] - t[start] < 60.0
-    errors = {}
-    for hold in (0.5, 0.0):
-        bias = estimate(t[start:], gyro[start:], accel[start:], mode="batista", bias_rate_hold=hold).gyro_bias
-        errors[hold] = np.degrees(np.linalg.norm(bias - truth, axis=1))[first_minute]
+
+    def bias_error(**params):
+        bias = estimate(t[start:], gyro[start:], accel[start:], mode="batista", **params).gyro_bias
+        return np.degrees(np.linalg.norm(bias - truth, axis=1))[first_minute]
+
+    errors = {hold: bias_error(bias_rate_hold=hold, levelling_time=0.0) for hold in (0.5, 0.0)}
     assert errors[0.0].max() > 5.0  # the case: without the hold the bias goes wrong
     assert errors[0.5].max() < 2.0
     assert errors[0.5].mean() < 0.6 * errors[0.0].mean()
+    assert bias_error().max() < 1.0
 
 
 def test_batista_bias_rate_hold_leaves_a_start_at_rest_as_it_was():
