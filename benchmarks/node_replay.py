@@ -30,10 +30,11 @@ RATE = 1000.0
 
 # (part, the functions (file ending, name) whose cumulative time is that part's), in call order: a
 # part's time excludes the parts called inside it. The handler's and the filter's are a tree's
-# either way: per message (handle_cdr, update; before session 9) or in batch (handle_cdr_many, update_batch).
+# either way: per message (handle_cdr, update; before session 9) or in batch (handle_cdr_many, update_batch);
+# writing is rosbags' Writer.write, which BagWriter.write_raw (before) and raw_writer (since) call.
 PARTS = [
     ("rosbags reading (iter_raw)", [("data/bags.py", "iter_raw")]),
-    ("rosbags writing (BagWriter.write_raw)", [("data/bags.py", "write_raw")]),
+    ("rosbags writing (Writer.write)", [("rosbag2/writer.py", "write")]),
     ("rosbags closing the bag (BagWriter.close)", [("data/bags.py", "close")]),
     ("KfHandler, CDR layouts", [("nodes/kf_handler.py", "handle_cdr"), ("nodes/kf_handler.py", "handle_cdr_many")]),
     ("filter (AttitudeFilter.update, update_batch)", [("core/api.py", "update"), ("core/api.py", "update_batch")]),
