@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import cProfile
+import gc
 import pstats
 import shlex
 import sys
@@ -48,6 +49,20 @@ def recording(folder: Path, seconds: float) -> Path:
     return write_bag(folder / "input", imu={"/imu/data_raw": imu})
 
 
+class CollectorClock:
+    """CPU time the garbage collector takes (`gc.callbacks`), added up in `seconds`."""
+
+    def __init__(self) -> None:
+        self.seconds, self._start = 0.0, 0.0
+        gc.callbacks.append(self._callback)
+
+    def _callback(self, phase: str, info: dict) -> None:
+        if phase == "start":
+            self._start = time.process_time()
+        else:
+            self.seconds += time.process_time() - self._start
+
+
 def cumulative(stats: pstats.Stats, functions: list[tuple[str, str]]) -> float:
     return sum(
         v[3] for (f, _, name), v in stats.stats.items() if any(f.endswith(e) and name == n for e, n in functions)
@@ -72,16 +87,18 @@ def main() -> None:
             if cli(argv) != 0:
                 sys.exit("replay failed")
 
-        best, best_cpu = float("inf"), float("inf")
+        best, best_cpu, collector = float("inf"), float("inf"), CollectorClock()
         for k in range(args.repeats):
-            start, start_cpu = time.perf_counter(), time.process_time()
+            start, start_cpu, collector.seconds = time.perf_counter(), time.process_time(), 0.0
             replay(k)
-            best, best_cpu = min(best, time.perf_counter() - start), min(best_cpu, time.process_time() - start_cpu)
+            best = min(best, time.perf_counter() - start)
+            if time.process_time() - start_cpu < best_cpu:
+                best_cpu, in_collector = time.process_time() - start_cpu, collector.seconds
         # CPU time: this process's alone, less sensitive to the other processes on a shared machine
         print(
             f"replay {args.mode}, {n} Imu messages at {RATE:.0f} Hz ({args.storage}): best {best:.2f} s, "
             f"{n / best:.0f} msg/s, {n / RATE / best:.1f} x real time (CPU time: best {best_cpu:.2f} s, "
-            f"{n / RATE / best_cpu:.1f} x)"
+            f"{n / RATE / best_cpu:.1f} x; {in_collector:.2f} s of it in the garbage collector)"
         )
         profiler = cProfile.Profile()
         profiler.enable()
