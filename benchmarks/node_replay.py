@@ -4,10 +4,12 @@
 
 Writes a simulated 1 kHz recording (`sim.rotating_body`: a body turning about every axis, with
 ground truth, as the bundled test bags) to a temporary folder, then runs `uav_attitude_est replay`
-on it in this process: best of `--repeats` for the throughput, then once more under cProfile. The
-profile is split into rosbags reading, rosbags writing, the filter step, KfHandler with the
-message layouts, and the rest (cProfile slows Python calls down: the shares matter, not the
-sums). Real time = input messages / 1000 per second.
+on it in this process: best of `--repeats` for the throughput, in wall time (the goal's) and in
+this process's CPU time (less sensitive to the other jobs of a shared machine), with the best
+run's CPU time in the garbage collector; then once more under cProfile. The profile is split into
+rosbags reading, rosbags writing, the filter step, KfHandler with the message layouts, and the
+rest (cProfile slows Python calls down: the shares matter, not the sums). Real time = input
+messages / 1000 per second.
 """
 
 from __future__ import annotations
