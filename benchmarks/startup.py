@@ -18,6 +18,9 @@ spawned and measures, from the spawn:
   than the queue's processing is the benchmark's discovery, not the node;
 - parameters: its get_parameters service has answered a request (`ros2 param get`);
 - ready: it has logged "filter ready" (or, for a node without it, its "ready" line), by the log stamp;
+  `ready cpu`: the node's main thread's CPU seconds when this process read that line (/proc; the
+  node's own process, unlike `cpu`: a node's process runs its imports without the garbage collector,
+  nodes/__init__.py);
 - estimate: the first /attitude_est arrived; and how many of the samples sent after its
   subscription matched got an estimate (queued samples are processed when the filter is ready);
 - RSS MB: the node process's resident memory then (a child process that compiled for it, on the
@@ -89,7 +92,7 @@ from node_memory import rss_mb
 ROOT = Path(__file__).resolve().parents[1]
 RATE = 200.0  # Hz, IMU samples sent by the probe
 TIMEOUT = 120.0  # s
-COLUMNS = ("cpu", "created", "graph", "matched", "parameters", "ready", "estimate")
+COLUMNS = ("cpu", "created", "graph", "matched", "parameters", "ready", "ready cpu", "estimate")
 # rclpy's console format: [INFO] [wall-clock stamp] [node]: text (the old "ready, mode ..." line included)
 LOG_LINE = re.compile(r"\[INFO\] \[(?P<stamp>[\d.]+)\] \[kf_estimator\]: (?P<text>[^,:]*)")
 
@@ -187,6 +190,12 @@ TRACED = ("interpreter", "numpy", "rclpy", "numba", "package", "rclpy.init", "no
 STAGE_LINE = re.compile(r"startup-stage (?P<name>\S+) (?P<wall>[\d.]+) (?P<cpu>[\d.]+)")
 
 
+def main_thread_cpu(pid: int) -> float:
+    """CPU seconds (user and system) of process `pid`'s main thread so far (Linux /proc)."""
+    fields = Path(f"/proc/{pid}/task/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 def measure(source: Path, mode: str, cache: str, traced: bool = False) -> dict[str, Any]:
     """One start of the node from `source`; seconds from spawn to each event (and, `traced`, to
     each stage of TRACED_NODE: `stages` {name: (wall s from the spawn, process CPU s)})."""
@@ -218,7 +227,15 @@ def measure(source: Path, mode: str, cache: str, traced: bool = False) -> dict[s
     start_wall = time.time()
     node = subprocess.Popen(argv, cwd=source, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     lines: list[tuple[float, str]] = []
-    reader = threading.Thread(target=lambda: lines.extend((time.perf_counter(), ln) for ln in node.stdout), daemon=True)
+    ready_cpu: list[float] = []
+
+    def read() -> None:
+        for line in node.stdout:
+            lines.append((time.perf_counter(), line))
+            if not ready_cpu and "filter ready" in line:
+                ready_cpu.append(main_thread_cpu(node.pid))
+
+    reader = threading.Thread(target=read, daemon=True)
     reader.start()
     events: dict[str, float] = {}
     future = None
@@ -270,6 +287,7 @@ def measure(source: Path, mode: str, cache: str, traced: bool = False) -> dict[s
         executor.shutdown()
         probe.destroy_node()
         rclpy.shutdown(context=context)
+    events["ready cpu"] = ready_cpu[0] if ready_cpu else float("nan")
     result: dict[str, Any] = {k: events.get(k, float("nan")) for k in COLUMNS}
     result["estimates"] = f"{len(estimates)}/{matched_sent}"
     result["rss"] = rss

@@ -214,6 +214,34 @@ def test_numba_is_imported_without_coverage_unless_a_measurement_runs():
     assert runs[1].stdout.splitlines() == ["True True", "Coverage"]
 
 
+def test_a_node_process_runs_its_imports_without_the_garbage_collector_and_freezes_them():
+    """Start-up (nodes/__init__.py): in a node's process (`python -m` of a node, its console script)
+    the collector is off before numpy is imported, and once the node is built (runtime.run_node) what
+    exists is frozen and the collector on again; any other process importing the nodes keeps it on."""
+    node = (
+        "import gc, sys\n"
+        f"sys.orig_argv = [sys.executable, '-m', '{PACKAGE}.nodes.kf_estimator', '--ros-args']\n"
+        f"import {PACKAGE}.nodes\n"
+        "print('numpy' in sys.modules, gc.isenabled())\n"
+        f"from {PACKAGE}.nodes import runtime\n"
+        "runtime.release_collector()\n"
+        "print(gc.isenabled(), gc.get_freeze_count() > 10000)\n"
+    )
+    library = f"import gc\nimport {PACKAGE}.nodes.runtime\nprint(gc.isenabled(), gc.get_freeze_count())\n"
+    runs = [
+        subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+        for code in (node, library)
+    ]
+    assert runs[0].stdout.splitlines() == ["False False", "True True"]
+    assert runs[1].stdout.splitlines() == ["True 0"]
+    from uav_attitude_est.nodes import is_node_process
+
+    script = f"/opt/ros/lib/{PACKAGE}/inclinometer"  # what ros2 run and launch files start
+    assert is_node_process(["/usr/bin/python3", script, "--ros-args", "-r", "__node:=tilt"])
+    assert not is_node_process([sys.executable, "-m", "pytest", "-q"])
+    assert not is_node_process([sys.executable, "-m", f"{PACKAGE}.nodes.kf_handler"])
+
+
 def _python_with_numba_cache(code: str, cache: Path, cwd: Path | None = None) -> subprocess.CompletedProcess:
     """`python -c code` compiling for real (NUMBA_DISABLE_JIT unset) into the numba cache `cache`; in
     `cwd`, the package there is the one imported."""

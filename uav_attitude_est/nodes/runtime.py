@@ -3,6 +3,7 @@ log lines about a silent input."""
 
 from __future__ import annotations
 
+import gc
 import signal
 import sys
 import time
@@ -17,6 +18,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.signals import SignalHandlerOptions
 from rclpy.subscription import Subscription
 
+from uav_attitude_est import nodes
 from uav_attitude_est.nodes.diagnostics import InputMonitor, Status
 from uav_attitude_est.nodes.input_watch import Publisher, SilenceLog, why_silent
 from uav_attitude_est.nodes.ros_imports import defer_code_generator
@@ -46,6 +48,16 @@ def _interrupt(signum: int, frame: object) -> None:
     raise KeyboardInterrupt
 
 
+def release_collector() -> None:
+    """In a node's process, once the node is built: what exists is frozen (`gc.freeze`: the imports'
+    objects never scanned again) and the garbage collector, off since the imports, back on
+    (nodes/__init__.py); elsewhere nothing."""
+    if nodes.COLLECTOR_HELD:
+        nodes.COLLECTOR_HELD = False
+        gc.freeze()
+        gc.enable()
+
+
 def run_node(make_node: Callable[[], Node], name: str, args: list[str] | None = None) -> int:
     """rclpy.init, build the node, spin until SIGINT/SIGTERM, destroy it, shutdown; 1 if it cannot start.
 
@@ -64,6 +76,7 @@ def run_node(make_node: Callable[[], Node], name: str, args: list[str] | None = 
         # One try from the node's construction to the spin: a signal can land anywhere in it (the
         # inclinometer logs "ready" before the executor exists), and each place must stop cleanly.
         node = make_node()
+        release_collector()
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         while True:  # short waits: the Python signal handlers run between them
