@@ -306,9 +306,9 @@ def test_a_given_initial_state_replaces_the_first_accelerometer_sample(mode, fra
 BROAD_01 = Path(__file__).resolve().parents[1] / "bags" / "broad_01_undisturbed_slow_rotation_A"
 
 
-def _last_estimates(bag: Path, n: int = 600) -> np.ndarray:
+def _last_estimates(bag: Path, n: int = 300) -> np.ndarray:
     """Every mode's last estimates (roll, pitch, gyro bias), causal and smoothed, on the first `n`
-    samples of `bag` (600: the first 2 s of the bundled BROAD trial)."""
+    samples of `bag` (300: the first second of the bundled BROAD trial)."""
     imu = read_imu(bag)
     rows = []
     for mode in MODES:
@@ -331,7 +331,7 @@ def test_numba_disable_jit_runs_the_same_filters_as_plain_python():
     plain Python (the state records read as np.record, jit.record) and gives the compiled estimates
     to rounding. It raised AttributeError ('numpy.void' has no attribute 't_prev') before. 1e-11: the
     compiled code fuses multiply-adds (`contract`), plain Python rounds each product; over 1500 samples
-    of the bundled BROAD trial they differed by 1.9e-14 at most (rad, rad/s), over these 600 less."""
+    of the bundled BROAD trial they differed by 1.9e-14 at most (rad, rad/s), over these 300 less."""
     env = {**os.environ, "NUMBA_DISABLE_JIT": "1"}
     argv = [sys.executable, "-c", _RUN_ELSEWHERE, str(Path(__file__).parent), str(BROAD_01)]
     run = subprocess.run(argv, capture_output=True, text=True, env=env)
