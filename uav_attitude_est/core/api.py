@@ -353,7 +353,7 @@ def estimate(
                 "from the samples after them (the backward filter); give a known gyro bias as the gyro_bias "
                 "parameter, which starts the bias estimate of both of its filters"
             )
-        from uav_attitude_est.core import smoother  # offline only: its 15 compiled functions are not the node's
+        from uav_attitude_est.core import smoother  # offline only: its 16 compiled functions are not the node's
 
         status, out = smoother.smooth(t, gyro, accel, mode, f.params)
         roll_pitch = out["roll_pitch"]

@@ -288,6 +288,16 @@ def _filter_batista(state, scratch, p, t, gyro, accel, x, cov, rest, status):
         _save_batista(s, x, cov, rest, k)
 
 
+@inline
+def _combine(started, x_f, p_f, k, x_b, p_b, k_b, sign, roll, n, read_cov, x, cov, factor, work, vector):
+    """Row 0 of (x, cov): the fusion (`_fuse`) of forward row k with backward row k_b, or forward row k
+    if the backward filter has not `started`."""
+    if started:
+        _fuse(x_f, p_f, k, x_b, p_b, k_b, sign, roll, n, read_cov, x, cov, factor, work, vector)
+    else:
+        x[0], cov[0] = x_f[k], p_f[k]
+
+
 # The fusion loops: the backward filter is `_filter_*` run over the reversed stream of the accepted
 # samples (`reversed_stream`), chunk by chunk; for a chunk, `ks` are the forward rows of its reversed
 # samples, x_b, p_b, rest_b, status_b the backward filter's blocks, biases and status after each of
@@ -303,10 +313,7 @@ def _fuse_scalar(ks, x_f, p_f, x_b, p_b, rest_b, status_b, started, sign, fused,
     for j in range(ks.shape[0]):
         k = ks[j]
         started = started or status_b[j] >= 0
-        if started:
-            _fuse(x_f, p_f, k, x_b, p_b, j, sign, True, 1, 1, x, cov, factor, work, vector)
-        else:
-            x[0], cov[0] = x_f[k], p_f[k]
+        _combine(started, x_f, p_f, k, x_b, p_b, j, sign, True, 1, 1, x, cov, factor, work, vector)
         _load_scalar(x, cov, 0, f)
         for i in range(3):  # the bias, outside the blocks (measured at rest only): the backward filter's
             f.bias[i] = -rest_b[j, i] if started else q_read.gyro_bias[i]
@@ -324,10 +331,7 @@ def _fuse_augmented(
     for j in range(ks.shape[0]):
         k = ks[j]
         started = started or status_b[j] >= 0
-        if started:
-            _fuse(x_f, p_f, k, x_b, p_b, j, sign, True, 2, 1, x, cov, factor, work, vector)
-        else:
-            x[0], cov[0] = x_f[k], p_f[k]
+        _combine(started, x_f, p_f, k, x_b, p_b, j, sign, True, 2, 1, x, cov, factor, work, vector)
         _load_augmented(x, cov, 0, f)
         # the z bias, outside the blocks (measured at rest only): the backward filter's, un-negated
         f.z_bias = -rest_b[j, 0] if started else q_read.gyro_bias[2]
