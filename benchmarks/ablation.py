@@ -31,7 +31,7 @@ import sys
 
 import numpy as np
 from accuracy import DEFAULT_DATASETS, inclination_rmse_deg, load_datasets
-from proxies import with_proxies
+from proxies import proxy_names, with_proxies
 
 from uav_attitude_est import MODES, estimate
 from uav_attitude_est.core.modes import seed_filter_params
@@ -78,9 +78,11 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--datasets", type=type(DEFAULT_DATASETS), default=DEFAULT_DATASETS)
     parser.add_argument("--modes", default=",".join(MODES), help="comma-separated; default every mode")
-    parser.add_argument("--proxies", default="", help="comma-separated proxies as columns too (proxies.py)")
+    parser.add_argument(
+        "--proxies", type=proxy_names, default=[], help="comma-separated proxies as columns too (proxies.py)"
+    )
     args = parser.parse_args()
-    datasets = with_proxies(load_datasets(args.datasets), [p for p in args.proxies.split(",") if p])
+    datasets = with_proxies(load_datasets(args.datasets), args.proxies)
     for mode in args.modes.split(","):
         print(f"\n{mode}: mean RMS inclination error (deg)")
         print(f"{'':36s}" + "".join(f"{name:>11s}" for name in datasets))

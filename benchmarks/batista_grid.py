@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 from accuracy import DEFAULT_DATASETS, load_datasets
 from grid import Row, finish, parse_grid, print_choices, run_grid, vqf_errors
-from proxies import with_proxies
+from proxies import proxy_names, with_proxies
 
 from uav_attitude_est import estimate
 from uav_attitude_est.core.rotations import inclination_error
@@ -70,11 +70,13 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--datasets", type=Path, default=DEFAULT_DATASETS)
     parser.add_argument("--grid", action="append", default=[], help="NAME=V1,V2,...: this grid instead of GRID")
-    parser.add_argument("--proxies", default="", help="comma-separated proxies scored beside the recordings (grid.py)")
+    parser.add_argument(
+        "--proxies", type=proxy_names, default=[], help="comma-separated proxies scored beside the recordings (grid.py)"
+    )
     parser.add_argument("--json", type=Path, help="write every setting's errors here")
     args = parser.parse_args()
     grid = parse_grid(args.grid) or GRID
-    data = with_proxies(load_datasets(args.datasets), [p for p in args.proxies.split(",") if p])
+    data = with_proxies(load_datasets(args.datasets), args.proxies)
     vqf = vqf_errors(data)
     rows = run_grid("batista", grid, data, vqf, lambda params: {"hover": hover_error(params)})
     print("\nVQF: " + ", ".join(f"{d} {np.mean(list(vqf[d].values())):.4f}" for d in data))

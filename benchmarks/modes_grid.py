@@ -39,7 +39,7 @@ import numpy as np
 from accuracy import DEFAULT_DATASETS, load_datasets
 from batista_grid import HOVER_BIASES_DEG, with_hover
 from grid import Row, finish, parse_grid, print_choices, run_grid, vqf_errors
-from proxies import with_proxies
+from proxies import proxy_names, with_proxies
 
 from uav_attitude_est import estimate
 from uav_attitude_est.core.rotations import inclination_error
@@ -98,13 +98,15 @@ def main() -> None:
     parser.add_argument(
         "--grid", action="append", default=[], help="NAME=V1,V2,...: this grid instead of GRIDS (one mode only)"
     )
-    parser.add_argument("--proxies", default="", help="comma-separated proxies scored beside the recordings (grid.py)")
+    parser.add_argument(
+        "--proxies", type=proxy_names, default=[], help="comma-separated proxies scored beside the recordings (grid.py)"
+    )
     parser.add_argument("--json", type=Path, help="write every setting's errors here")
     args = parser.parse_args()
     if args.grid and "," in args.modes:
         parser.error("--grid is for one mode: give --modes too")
     grids = {mode: parse_grid(args.grid) or GRIDS[mode] for mode in args.modes.split(",")}
-    data = with_proxies(load_datasets(args.datasets), [p for p in args.proxies.split(",") if p])
+    data = with_proxies(load_datasets(args.datasets), args.proxies)
     vqf = vqf_errors(data)
     print("VQF: " + ", ".join(f"{d} {np.mean(list(vqf[d].values())):.4f}" for d in data))
     rows, limits = {}, {}

@@ -110,6 +110,11 @@ PROXIES: dict[str, Callable[[Recording], Recording]] = {
 }
 
 
+def proxy_names(text: str) -> list[str]:
+    """A `--proxies` argument, "cut" or "cut,reversed", as a list of names ("": none); argparse's `type`."""
+    return [name for name in text.split(",") if name]
+
+
 def with_proxies(data: dict[str, list[Recording]], proxies: list[str]) -> dict[str, list[Recording]]:
     """`data` and, for each of `proxies`, every dataset turned into it as a dataset of its own, named
     "<dataset> <proxy>" (e.g. "broad cut"): the grid tools' `--proxies` (benchmarks/grid.py)."""
