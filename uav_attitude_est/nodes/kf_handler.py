@@ -234,8 +234,8 @@ class KfHandler:
         parsed = [_parsed(data) for data in messages]
         n = len(parsed)
         t = np.array([stamp_to_seconds(sec, nanosec) for _, sec, nanosec, _, _ in parsed], dtype=float).reshape(n)
-        vectors = np.array([cdr.imu_vectors(data, body) for data, _, _, _, body in parsed], dtype=float)
-        gyro, accel = vectors.reshape(n, 6)[:, :3], vectors.reshape(n, 6)[:, 3:]
+        vectors = np.array([cdr.imu_vectors(data, body) for data, _, _, _, body in parsed], dtype=float).reshape(n, 6)
+        gyro, accel = vectors[:, :3], vectors[:, 3:]
         # the estimate of each sample with outputs (publish): quaternion, tilt covariance, bias, roll, pitch
         publish, estimates = np.zeros(n, bool), np.empty((n, 13))
         start, window = 0, n
